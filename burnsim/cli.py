@@ -1,0 +1,193 @@
+"""The ``burnsim`` command line.
+
+Every user error (unknown experiment, bad value, unreadable file, existing
+output) prints one clear message to stderr and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from burnsim.config import Experiment
+from burnsim.errors import BurnsimError
+from burnsim.experiments import (
+    DEFAULT_EXPERIMENT,
+    ConfigError,
+    experiment_names,
+    load_experiment,
+    load_raw,
+    to_toml,
+    validate,
+)
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Simulate thin sheets burning and record every run to a Rerun .rrd file.",
+)
+
+EXIT_USER_ERROR = 2
+EXIT_INTERRUPTED = 130
+
+
+def fail(message: str) -> typer.Exit:
+    """Print ``message`` to stderr; the caller raises the returned Exit (status 2)."""
+    typer.echo(f"error: {message}", err=True)
+    return typer.Exit(EXIT_USER_ERROR)
+
+
+@app.command("list")
+def list_experiments() -> None:
+    """List the named experiments, one line each."""
+    names = experiment_names()
+    if not names:
+        raise fail("no experiments found")
+    width = max(len(n) for n in names)
+    for name in names:
+        try:
+            raw, _ = load_raw(name)
+            description = str(raw.get("description", "")).strip().splitlines()[0:1]
+        except BurnsimError:
+            description = ["(unreadable)"]
+        typer.echo(f"{name:<{width}}  {description[0] if description else ''}")
+
+
+@app.command()
+def show(
+    experiment: Annotated[str, typer.Argument(help="experiment name or TOML file")],
+) -> None:
+    """Print the fully resolved config (every default filled in) as TOML."""
+    try:
+        config = load_experiment(experiment)
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    typer.echo(to_toml(config), nl=False)
+
+
+@app.command("validate")
+def validate_files(
+    files: Annotated[list[Path], typer.Argument(help="experiment TOML files")],
+) -> None:
+    """Check experiment files; exit 2 listing every error (file, field, value, allowed)."""
+    failed = False
+    for path in files:
+        try:
+            raw, resolved = load_raw(str(path))
+            validate(raw, str(resolved))
+        except ConfigError as exc:
+            failed = True
+            typer.echo(str(exc), err=True)
+            continue
+        typer.echo(f"{path}: ok")
+    if failed:
+        raise typer.Exit(EXIT_USER_ERROR)
+
+
+@app.command()
+def schema() -> None:
+    """Print the JSON Schema of an experiment file."""
+    typer.echo(json.dumps(Experiment.model_json_schema(), indent=2))
+
+
+def _progress_bar(total: int):
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    bar = Progress(TextColumn("step {task.completed}/{task.total}"), BarColumn(),
+                   TimeRemainingColumn(), transient=True)
+    task = bar.add_task("run", total=total)
+    return bar, lambda k, _total: bar.update(task, completed=k)
+
+
+@app.command()
+def run(
+    experiment: Annotated[str, typer.Argument(help="experiment name or TOML file")] = (
+        DEFAULT_EXPERIMENT),
+    out: Annotated[Path | None, typer.Option(help="output .rrd (default runs/NAME.rrd)")] = None,
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", help="override a field: dotted.path=value (repeatable)")] = None,
+    steps: Annotated[int | None, typer.Option(help="run this many steps")] = None,
+    seed: Annotated[int | None, typer.Option(help="random seed")] = None,
+    no_record: Annotated[bool, typer.Option("--no-record", help="write no recording")] = False,
+    force: Annotated[bool, typer.Option(help="overwrite an existing output file")] = False,
+) -> None:
+    """Run an experiment, record it, and print a summary."""
+    from burnsim.simulate import simulate
+
+    try:
+        config = load_experiment(experiment, set_ or [], seed=seed, steps=steps)
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    recorder = None
+    target = None
+    if not no_record:
+        target = out or Path("runs") / f"{config.name}.rrd"
+        if target.suffix != ".rrd":
+            raise fail(f"--out {target}: the output must end in .rrd")
+        if target.exists() and not force:
+            raise fail(f"{target} exists; pass --force to overwrite it")
+        from burnsim.recording.rerun_recorder import RerunRecorder
+
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise fail(f"cannot create {target.parent}: {exc.strerror}") from None
+        recorder = RerunRecorder(target, config)
+    total = config.total_steps
+    bar, progress = _progress_bar(total) if sys.stderr.isatty() else (None, None)
+    try:
+        if bar is not None:
+            bar.start()
+        result = simulate(config, recorder=recorder, progress=progress)
+    except KeyboardInterrupt:
+        saved = f"; the recording so far is in {target}" if target else ""
+        typer.echo(f"interrupted{saved}", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except BurnsimError as exc:
+        saved = f" (the recording so far is in {target})" if target else ""
+        raise fail(f"{exc}{saved}") from None
+    finally:
+        if bar is not None:
+            bar.stop()
+    rate = result.steps / result.wall_time if result.wall_time > 0 else float("inf")
+    lines = [
+        f"experiment     {config.name}",
+        f"steps          {result.steps}",
+        f"simulated time {result.state.time:.3f} s",
+        f"wall time      {result.wall_time:.3f} s",
+        f"steps/s        {rate:.1f}",
+        f"output         {target if target else '(not recorded)'}",
+        "final metrics:",
+    ]
+    lines += [f"  {name:<22} {value:.6g}" for name, value in result.final_metrics().items()]
+    typer.echo("\n".join(lines))
+
+
+@app.command()
+def inspect(
+    recording: Annotated[Path, typer.Argument(help="a .rrd file written by burnsim run")],
+) -> None:
+    """Read a recording back and print its experiment, config hash, frames and final metrics."""
+    from burnsim.recording.reader import read_summary
+
+    try:
+        summary = read_summary(recording)
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    typer.echo(summary.format())
+
+
+def main() -> None:  # pragma: no cover - console entry point
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
+
+
+

@@ -1,0 +1,218 @@
+"""Experiment configuration: strict pydantic models with physical bounds.
+
+Only the CLI and the experiment loader see these models; the simulation itself
+works on the plain arrays that :mod:`burnsim.model` builds from them.
+
+Every field states its unit and range in its description, and the range is
+enforced. Sections a scene does not use may be left out; the process behind
+them is then neither allocated nor stepped.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+#: Largest memory, in bytes, that the per-cell arrays of one run may take.
+MEMORY_LIMIT_BYTES = 4 * 2**30
+#: Bytes of simulation arrays per cell (arrival times, seeds, speeds, centres, states).
+BYTES_PER_CELL = 96
+#: Most cells the front may cross in one step before the in-step relaxation gets costly.
+MAX_CELLS_PER_STEP = 8.0
+
+
+class Strict(BaseModel):
+    """Base of every config section: unknown keys are errors, values are validated."""
+
+    model_config = ConfigDict(extra="forbid", validate_default=True, validate_assignment=True)
+
+
+Coordinate = Annotated[float, Field(ge=0.0, description="sheet coordinate [m]")]
+
+
+class Grain(Strict):
+    """Seeded per-cell variation of the spread speed, for a ragged natural front."""
+
+    amplitude: float = Field(
+        0.0, ge=0.0, lt=1.0,
+        description="relative standard deviation of the cell speed [1], 0 = off, range [0, 1)",
+    )
+    correlation_length: float = Field(
+        0.005, gt=0.0, le=10.0,
+        description="correlation length of the variation [m], range (0, 10]",
+    )
+
+
+class Material(Strict):
+    """What the sheet is made of (paper Table 1, plus the constants we chose)."""
+
+    V0: float = Field(
+        ..., gt=0.0, le=1000.0,
+        description=(
+            "flat-sheet spread speed, eq. (1) [cells/s at N = 128]; the physical speed is "
+            "V0 * side / 128 m/s whatever the resolution; range (0, 1000]"
+        ),
+    )
+    Cv: float = Field(
+        0.0, ge=0.0, le=1000.0,
+        description="slope coefficient of eq. (1) [1]; the fire stalls where Cv*grad^2 >= 1",
+    )
+    burn_duration: float = Field(
+        1.0, gt=0.0, le=3600.0,
+        description="time a cell burns before it is burnt [s], range (0, 3600]",
+    )
+    grain: Grain = Field(default_factory=Grain, description="per-cell speed variation")
+
+
+class Sheet(Strict):
+    """The sheet: an N x N grid of square cells over a square of side `side`."""
+
+    side: float = Field(1.0, gt=0.0, le=100.0, description="side length L [m], range (0, 100]")
+    cells: int = Field(128, ge=8, le=8192, description="cells per side N [1], range [8, 8192]")
+    material: Material
+
+    @property
+    def spacing(self) -> float:
+        """Cell size h = L / N [m]."""
+        return self.side / self.cells
+
+
+class PointIgnition(Strict):
+    """Fire started at one point of the sheet."""
+
+    x: Coordinate
+    y: Coordinate
+    time: float = Field(0.0, ge=0.0, description="time the point catches fire [s], >= 0")
+
+
+class LineIgnition(Strict):
+    """Fire started along a straight segment of the sheet."""
+
+    start: tuple[Coordinate, Coordinate] = Field(..., description="segment start (x, y) [m]")
+    end: tuple[Coordinate, Coordinate] = Field(..., description="segment end (x, y) [m]")
+    time: float = Field(0.0, ge=0.0, description="time the segment catches fire [s], >= 0")
+
+
+class MaskIgnition(Strict):
+    """Fire started on the cells an image marks (resampled to the grid)."""
+
+    path: str = Field(
+        ..., min_length=1,
+        description="image (PNG, ...) or .npy array; relative paths are from the experiment file",
+    )
+    time: float = Field(0.0, ge=0.0, description="time the marked cells catch fire [s], >= 0")
+    threshold: float = Field(
+        0.5, gt=0.0, lt=1.0,
+        description="grey level above which a pixel ignites [1], range (0, 1); white burns",
+    )
+
+
+class Ignition(Strict):
+    """Where and when the fire starts: any mix of points, lines and mask images."""
+
+    points: list[PointIgnition] = Field(default_factory=list)
+    lines: list[LineIgnition] = Field(default_factory=list)
+    masks: list[MaskIgnition] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _at_least_one(self) -> Ignition:
+        if not (self.points or self.lines or self.masks):
+            raise ValueError("needs at least one of points, lines or masks")
+        return self
+
+
+class Spread(Strict):
+    """How the fire front moves over the cells."""
+
+    method: Literal["eikonal", "moore", "von_neumann"] = Field(
+        "eikonal",
+        description=(
+            "eikonal: upwind eikonal solver converging to the true arrival times; moore / "
+            "von_neumann: the paper's neighbour rule on 8 / 4 neighbours (lattice metric)"
+        ),
+    )
+    order: Literal[1, 2] = Field(2, description="eikonal upwind order [1], 1 or 2")
+    start_radius: float = Field(
+        4.0, ge=0.0, le=32.0,
+        description=(
+            "eikonal only: cells within this many cells of an ignition start from their exact "
+            "arrival time (straight 3D distance / speed) [cells], range [0, 32]"
+        ),
+    )
+
+
+class Recording(Strict):
+    """What a run writes to its recording."""
+
+    frame_rate: float = Field(
+        30.0, gt=0.0, le=1000.0,
+        description="recorded frames per simulated second [1/s], range (0, 1000]",
+    )
+    cells: bool = Field(True, description="log the cell grid (state, ignition time)")
+    mesh: bool = Field(True, description="log the sheet mesh")
+    mesh_cells: int = Field(
+        64, ge=1, le=4096,
+        description="most display cells per side of the recorded mesh [1], range [1, 4096]",
+    )
+    metrics: bool = Field(True, description="log the scalar metrics")
+
+
+class Experiment(Strict):
+    """One named experiment: a scene, how long to run it, and what to record."""
+
+    name: str = Field(
+        ..., pattern=r"^[a-z0-9][a-z0-9_-]*$", max_length=64,
+        description="experiment name: lower-case letters, digits, '-' and '_'",
+    )
+    description: str = Field("", max_length=2000, description="what the experiment shows")
+    seed: int = Field(0, ge=0, le=2**32 - 1, description="random seed [1], range [0, 2^32)")
+    duration: float | None = Field(
+        None, gt=0.0, le=86400.0,
+        description="simulated time [s], range (0, 86400]; give this or steps",
+    )
+    steps: int | None = Field(
+        None, ge=1, le=10_000_000, description="number of steps [1]; give this or duration",
+    )
+    dt: float = Field(1.0 / 30.0, gt=0.0, le=1.0, description="time step [s], range (0, 1]")
+    sheet: Sheet
+    ignition: Ignition
+    spread: Spread = Field(default_factory=Spread)
+    recording: Recording = Field(default_factory=Recording)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Experiment:
+        if (self.duration is None) == (self.steps is None):
+            raise ValueError("give exactly one of duration [s] or steps")
+        side = self.sheet.side
+        for kind, items in (("points", self.ignition.points), ("lines", self.ignition.lines)):
+            for k, item in enumerate(items):
+                coords = [(item.x, item.y)] if kind == "points" else [item.start, item.end]
+                for x, y in coords:
+                    if x > side or y > side:
+                        raise ValueError(
+                            f"ignition.{kind}.{k} = ({x}, {y}) lies outside the sheet: "
+                            f"coordinates must be in [0, {side}] m"
+                        )
+        cells_per_step = self.sheet.material.V0 * self.sheet.cells / 128.0 * self.dt
+        if cells_per_step > MAX_CELLS_PER_STEP:
+            dt_max = MAX_CELLS_PER_STEP * 128.0 / (self.sheet.material.V0 * self.sheet.cells)
+            raise ValueError(
+                f"dt = {self.dt} s lets the front cross {cells_per_step:.1f} cells per step; "
+                f"at most {MAX_CELLS_PER_STEP:g} allowed: dt <= {dt_max:.4g} s for this V0 and N"
+            )
+        needed = BYTES_PER_CELL * (self.sheet.cells + 4) ** 2
+        if needed > MEMORY_LIMIT_BYTES:
+            raise ValueError(
+                f"sheet.cells = {self.sheet.cells} needs about {needed / 2**30:.1f} GiB, "
+                f"more than the {MEMORY_LIMIT_BYTES / 2**30:.0f} GiB limit"
+            )
+        return self
+
+    @property
+    def total_steps(self) -> int:
+        """Steps the run takes: `steps`, or `duration / dt` rounded up."""
+        if self.steps is not None:
+            return self.steps
+        return max(1, math.ceil(self.duration / self.dt - 1e-9))

@@ -1,0 +1,192 @@
+"""Finding, reading, overriding and writing experiment files (TOML).
+
+Named experiments live in the repository's ``experiments/`` folder, one TOML
+file each; ``BURNSIM_EXPERIMENTS`` may point elsewhere. A config is validated
+here, at the edge; errors carry the file, the dotted field path, the value
+given and what is allowed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+from pydantic import ValidationError
+
+from burnsim.config import Experiment
+from burnsim.errors import BurnsimError
+
+DEFAULT_EXPERIMENT = "paper"
+
+
+def experiments_dir() -> Path:
+    """The folder of named experiments (``$BURNSIM_EXPERIMENTS`` or the repository's)."""
+    env = os.environ.get("BURNSIM_EXPERIMENTS")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parent.parent / "experiments"
+
+
+def experiment_names() -> list[str]:
+    """Sorted names of the experiments in :func:`experiments_dir`."""
+    folder = experiments_dir()
+    return sorted(p.stem for p in folder.glob("*.toml")) if folder.is_dir() else []
+
+
+@dataclass
+class ConfigError(BurnsimError):
+    """An experiment that cannot be used; ``problems`` holds one line per error."""
+
+    source: str
+    problems: list[str] = field(default_factory=list)
+
+    def __str__(self) -> str:
+        return "\n".join(f"{self.source}: {p}" for p in self.problems)
+
+
+def resolve_path(name_or_path: str | os.PathLike) -> Path:
+    """The file of a named experiment, or the path itself when it is a file."""
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix == ".toml" or os.sep in text or path.is_file():
+        if not path.is_file():
+            raise ConfigError(text, ["no such file"])
+        return path
+    candidate = experiments_dir() / f"{text}.toml"
+    if candidate.is_file():
+        return candidate
+    known = ", ".join(experiment_names()) or "(none found)"
+    raise ConfigError(text, [f"unknown experiment; known experiments: {known}"])
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """The raw table of a TOML file, or a ConfigError saying why it is unreadable."""
+    try:
+        with path.open("rb") as handle:
+            return tomllib.load(handle)
+    except OSError as exc:
+        raise ConfigError(str(path), [f"cannot read file: {exc.strerror}"]) from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(str(path), [f"not valid TOML: {exc}"]) from None
+
+
+def _format_error(error: dict[str, Any]) -> str:
+    where = ".".join(str(part) for part in error["loc"]) or "(experiment)"
+    message = error["msg"].removeprefix("Value error, ")
+    if error["type"] in ("missing",):
+        return f"{where}: required field is missing"
+    if error["type"] == "extra_forbidden":
+        return f"{where}: unknown field (not allowed here)"
+    if not error["loc"]:
+        return message
+    if error["type"] == "value_error":
+        return f"{where}: {message}"
+    value = error.get("input")
+    shown = json.dumps(value, default=str) if not isinstance(value, dict) else "{...}"
+    return f"{where} = {shown}: {message}"
+
+
+def validate(raw: dict[str, Any], source: str) -> Experiment:
+    """Validate a raw table into an :class:`Experiment`, or raise ConfigError."""
+    try:
+        return Experiment.model_validate(raw)
+    except ValidationError as exc:
+        raise ConfigError(source, [_format_error(e) for e in exc.errors()]) from None
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Split ``dotted.path=value``; the value is read as TOML, else kept as a string."""
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ConfigError("--set", [f"{text!r}: expected dotted.path=value"])
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value.strip()
+    return key.split("."), parsed
+
+
+def apply_override(raw: dict[str, Any], path: list[str], value: Any) -> None:
+    """Set ``raw[path] = value`` in place, creating tables; list items by index."""
+    node: Any = raw
+    for depth, part in enumerate(path):
+        last = depth == len(path) - 1
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                dotted = ".".join(path[: depth + 1])
+                raise ConfigError("--set", [f"{dotted}: no list item {part} (has {len(node)})"])
+            if last:
+                node[int(part)] = value
+            else:
+                node = node[int(part)]
+        elif isinstance(node, dict):
+            if last:
+                node[part] = value
+            else:
+                node = node.setdefault(part, {})
+        else:
+            dotted = ".".join(path[:depth])
+            raise ConfigError("--set", [f"{dotted} is a value, not a table"])
+
+
+def load_raw(name_or_path: str | os.PathLike) -> tuple[dict[str, Any], Path]:
+    """The raw table of a named experiment or file, and the file it came from."""
+    path = resolve_path(name_or_path)
+    return read_toml(path), path
+
+
+def load_experiment(
+    name_or_path: str | os.PathLike,
+    overrides: list[str] | None = None,
+    *,
+    seed: int | None = None,
+    steps: int | None = None,
+) -> Experiment:
+    """Load, override and validate an experiment.
+
+    ``overrides`` are ``dotted.path=value`` strings applied before validation;
+    ``seed`` and ``steps`` replace those fields (``steps`` drops ``duration``).
+    Relative mask paths are made relative to the experiment file.
+    """
+    raw, path = load_raw(name_or_path)
+    for text in overrides or []:
+        apply_override(raw, *parse_override(text))
+    if seed is not None:
+        raw["seed"] = seed
+    if steps is not None:
+        raw["steps"] = steps
+        raw.pop("duration", None)
+    _resolve_mask_paths(raw, path.parent)
+    return validate(raw, str(path))
+
+
+def _resolve_mask_paths(raw: dict[str, Any], folder: Path) -> None:
+    """Make relative ``ignition.masks[].path`` values relative to ``folder``."""
+    ignition = raw.get("ignition")
+    masks = ignition.get("masks", []) if isinstance(ignition, dict) else []
+    for mask in masks if isinstance(masks, list) else []:
+        if isinstance(mask, dict) and isinstance(mask.get("path"), str):
+            if not Path(mask["path"]).is_absolute():
+                mask["path"] = str((folder / mask["path"]).resolve())
+
+
+def to_toml(config: Experiment) -> str:
+    """The fully resolved config as TOML (every default written out)."""
+    return tomli_w.dumps(config.model_dump(mode="json", exclude_none=True))
+
+
+def config_json(config: Experiment) -> str:
+    """Canonical JSON of the resolved config (sorted keys), the input of its hash."""
+    return json.dumps(config.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+
+
+def config_hash(config: Experiment) -> str:
+    """SHA-256 of :func:`config_json`, first 16 hex digits."""
+    return hashlib.sha256(config_json(config).encode()).hexdigest()[:16]

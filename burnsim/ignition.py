@@ -1,0 +1,134 @@
+"""Ignition sources: points, segments and mask images, each with a start time.
+
+A source becomes active when the simulation time reaches its start; it then
+gives the front exact start times near itself (see
+:meth:`burnsim.spread.Front.add_seeds`): ``start + d / V`` with ``d`` the
+straight 3D distance from the cell centre to the nearest point of the source
+on the current sheet, for cells within ``radius`` cells of it. With
+``radius = 0`` (the paper's rules) only the cells the source touches start,
+at ``start``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from burnsim.errors import BurnsimError
+from burnsim.grid import Grid
+from burnsim.spread import mask_seeds
+
+
+@dataclass(frozen=True)
+class Source:
+    """One ignition source in sheet coordinates.
+
+    Attributes:
+        start: time it catches fire [s].
+        segment: (2, 2) float64 [m] — end points (x, y) of a point (both equal)
+            or a line; None for a mask.
+        mask: (N, M) bool cells of a mask image; None for points and lines.
+    """
+
+    start: float
+    segment: np.ndarray | None = None
+    mask: np.ndarray | None = None
+
+
+def load_mask(path: str | Path, rows: int, cols: int, threshold: float) -> np.ndarray:
+    """Read an image (or ``.npy`` array) as an ``(rows, cols)`` bool mask.
+
+    Grey levels are scaled to [0, 1] and compared with ``threshold``; the image
+    is resampled to the grid by nearest neighbour, its top row mapping to the
+    sheet's far edge (largest y), so it looks like the sheet seen from above.
+    """
+    path = Path(path)
+    try:
+        if path.suffix == ".npy":
+            grey = np.asarray(np.load(path), dtype=float)
+            if grey.ndim != 2:
+                raise BurnsimError(f"mask {path}: expected a 2D array, got shape {grey.shape}")
+            top = max(float(grey.max()), 1e-12) if grey.dtype != bool else 1.0
+            grey = grey / top
+        else:
+            from PIL import Image, UnidentifiedImageError
+
+            try:
+                with Image.open(path) as image:
+                    grey = np.asarray(image.convert("L"), dtype=float) / 255.0
+            except UnidentifiedImageError:
+                raise BurnsimError(f"mask {path}: not an image file") from None
+    except OSError as exc:
+        raise BurnsimError(f"mask {path}: cannot read ({exc.strerror or exc})") from None
+    except ValueError as exc:
+        raise BurnsimError(f"mask {path}: cannot read ({exc})") from None
+    src_rows = np.minimum((np.arange(rows) + 0.5) * grey.shape[0] / rows, grey.shape[0] - 1)
+    src_cols = np.minimum((np.arange(cols) + 0.5) * grey.shape[1] / cols, grey.shape[1] - 1)
+    resampled = grey[src_rows.astype(int)[:, None], src_cols.astype(int)[None, :]]
+    mask = resampled[::-1] > threshold
+    if not mask.any():
+        raise BurnsimError(f"mask {path}: no pixel above threshold {threshold}")
+    return mask
+
+
+def surface_point(centres: np.ndarray, spacing: float, points: np.ndarray) -> np.ndarray:
+    """3D positions ``(K, 3)`` [m] of sheet coordinates ``points`` ``(K, 2)`` [m].
+
+    Bilinear interpolation of the cell centres ``(N, M, 3)``, extrapolated
+    linearly within half a cell of the edge (exact for an affine sheet).
+    """
+    rows, cols = centres.shape[:2]
+    fx = points[:, 0] / spacing - 0.5
+    fy = points[:, 1] / spacing - 0.5
+    ix = np.clip(np.floor(fx).astype(int), 0, cols - 2)
+    iy = np.clip(np.floor(fy).astype(int), 0, rows - 2)
+    wx = (fx - ix)[:, None]
+    wy = (fy - iy)[:, None]
+    return ((1 - wy) * ((1 - wx) * centres[iy, ix] + wx * centres[iy, ix + 1])
+            + wy * ((1 - wx) * centres[iy + 1, ix] + wx * centres[iy + 1, ix + 1]))
+
+
+def segment_seeds(grid: Grid, centres: np.ndarray, slowness: np.ndarray,
+                  segment: np.ndarray, start: float,
+                  radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Start cells and times of a point or segment ``(2, 2)`` [m] (see the module doc).
+
+    The cells are those whose rest centre lies within ``max(radius, 0.5)``
+    cells of the segment; each is timed by the 3D distance to the segment's
+    nearest point (nearest in sheet coordinates) on the current sheet.
+    Returns padded indices and times [s].
+    """
+    h = grid.spacing
+    reach = max(radius, 0.5) * h
+    low = np.floor((segment.min(axis=0) - reach) / h).astype(int)
+    high = np.ceil((segment.max(axis=0) + reach) / h).astype(int)
+    cols = np.arange(max(low[0], 0), min(high[0] + 1, grid.cols))
+    rows = np.arange(max(low[1], 0), min(high[1] + 1, grid.rows))
+    rr, cc = np.meshgrid(rows, cols, indexing="ij")
+    rest = np.stack([(cc.ravel() + 0.5) * h, (rr.ravel() + 0.5) * h], axis=-1)
+    a, b = segment
+    span = b - a
+    length2 = float(span @ span)
+    along = np.clip((rest - a) @ span / length2, 0.0, 1.0) if length2 > 0 else 0.0
+    nearest = a + np.outer(np.broadcast_to(along, rest.shape[:1]), span)
+    keep = np.linalg.norm(rest - nearest, axis=-1) <= reach + 1e-12 * h
+    rows_k, cols_k = rr.ravel()[keep], cc.ravel()[keep]
+    index = grid.to_padded_index(rows_k, cols_k)
+    if radius <= 0.0:
+        return index, np.full(index.size, float(start))
+    centres_2d = grid.unpad(centres)
+    gap = np.linalg.norm(centres_2d[rows_k, cols_k]
+                         - surface_point(centres_2d, h, nearest[keep]), axis=-1)
+    with np.errstate(invalid="ignore"):
+        times = start + np.where(gap > 0.0, gap * slowness[index], 0.0)
+    return index, times
+
+
+def source_seeds(source: Source, grid: Grid, centres: np.ndarray, slowness: np.ndarray,
+                 radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Start cells and times of any source (padded indices, seconds)."""
+    if source.mask is not None:
+        return mask_seeds(grid, centres, slowness, source.mask, source.start, radius)
+    return segment_seeds(grid, centres, slowness, source.segment, source.start, radius)

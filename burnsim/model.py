@@ -1,0 +1,93 @@
+"""What a run never changes, built once from a config.
+
+Like a physics engine's model: geometry, material, ignition sources and the
+spread kernel. Everything that evolves lives in :mod:`burnsim.state`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from burnsim import ignition, spread
+from burnsim.config import Experiment
+from burnsim.grid import Grid
+
+
+@dataclass(frozen=True)
+class Model:
+    """The static part of a run.
+
+    Attributes:
+        grid: cell grid (N x M cells of size h [m]).
+        dt: time step [s].
+        steps: steps in the run.
+        kernel: the front's local update (method, order, neighbour offsets).
+        start_radius: cells near an ignition that start from exact times [cells].
+        base_speed: (N, M) float64 [m/s] flat-sheet speed per cell, grain included.
+        Cv: slope coefficient of eq. (1) [1].
+        burn_duration: time a cell burns [s].
+        rest_centres: (N, M, 3) float64 [m] cell centres of the sheet at rest.
+        rest_normals: (N, M, 3) float64 [1] unit normals at rest.
+        sources: ignition sources, in start order.
+        point_source: (x, y) [m] of the only ignition when it is a single point at
+            t = 0, else None (the front radius is defined only then).
+        frame_rate: recorded frames per simulated second [1/s].
+        fringe_offsets: (8,) neighbour offsets that define the fringe.
+    """
+
+    grid: Grid
+    dt: float
+    steps: int
+    kernel: spread.SpreadKernel
+    start_radius: float
+    base_speed: np.ndarray
+    Cv: float
+    burn_duration: float
+    rest_centres: np.ndarray
+    rest_normals: np.ndarray
+    sources: tuple[ignition.Source, ...]
+    point_source: tuple[float, float] | None
+    frame_rate: float
+    fringe_offsets: np.ndarray
+
+
+def _sources(config: Experiment, grid: Grid) -> list[ignition.Source]:
+    found = [ignition.Source(p.time, segment=np.array([[p.x, p.y], [p.x, p.y]]))
+             for p in config.ignition.points]
+    found += [ignition.Source(line.time, segment=np.array([line.start, line.end], dtype=float))
+              for line in config.ignition.lines]
+    found += [ignition.Source(m.time, mask=ignition.load_mask(m.path, grid.rows, grid.cols,
+                                                             m.threshold))
+              for m in config.ignition.masks]
+    return sorted(found, key=lambda source: source.start)
+
+
+def build_model(config: Experiment, rng: np.random.Generator) -> Model:
+    """Build the model of ``config``; ``rng`` draws the paper grain (if any)."""
+    sheet = config.sheet
+    grid = Grid(sheet.cells, sheet.cells, sheet.spacing)
+    material = sheet.material
+    base = spread.base_speed(material.V0, sheet.side, (grid.rows, grid.cols), grid.spacing,
+                             material.grain.amplitude, material.grain.correlation_length, rng)
+    rest = grid.flat_centres()
+    points = config.ignition.points
+    single = (len(points) == 1 and not config.ignition.lines and not config.ignition.masks
+              and points[0].time == 0.0)
+    return Model(
+        grid=grid,
+        dt=config.dt,
+        steps=config.total_steps,
+        kernel=spread.SpreadKernel.build(grid, config.spread.method, config.spread.order),
+        start_radius=config.spread.start_radius if config.spread.method == "eikonal" else 0.0,
+        base_speed=base,
+        Cv=material.Cv,
+        burn_duration=material.burn_duration,
+        rest_centres=rest,
+        rest_normals=spread.cell_normals(rest),
+        sources=tuple(_sources(config, grid)),
+        point_source=(points[0].x, points[0].y) if single else None,
+        frame_rate=config.recording.frame_rate,
+        fringe_offsets=grid.offsets(8),
+    )

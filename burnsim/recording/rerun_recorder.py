@@ -1,0 +1,154 @@
+"""The Rerun recorder: one ``.rrd`` per run, replayable, queryable and comparable.
+
+Entities (stable; the README documents them):
+
+- ``/sheet/cells`` — cell states as a segmentation image (0 unburnt,
+  1 burning, 2 burnt) with an annotation context, every frame.
+- ``/sheet/ignition_time`` — ignition time per cell [s] as a tensor, -1 where
+  not yet ignited; every simulated second and at the last frame (it holds the
+  whole history of the front, so more often would only grow the file).
+- ``/sheet/mesh`` — the sheet mesh with per-vertex colours, burnt blocks
+  removed; positions are logged once while the sheet stays flat.
+- ``/metrics/<name>`` — every scalar metric, every frame.
+
+Timelines: ``step`` (sequence) and ``sim_time`` (duration). Wall-clock
+``log_time`` is off, so the same config and seed give the same file
+contents. Properties: experiment, config (JSON), config hash, seed, and
+the burnsim and rerun versions.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from burnsim.appearance import DisplayMesh
+from burnsim.cells import STATE_NAMES
+from burnsim.config import Experiment
+from burnsim.errors import BurnsimError
+from burnsim.model import Model
+from burnsim.recording.base import Recorder, RunInfo
+from burnsim.state import State
+
+APPLICATION_ID = "burnsim"
+PROPERTIES = "burnsim"
+METRIC_BATCH = 64  # frames of metrics buffered before they are sent as columns
+STATE_COLOURS = {0: (236, 228, 205), 1: (255, 120, 0), 2: (40, 40, 40)}
+
+
+def blueprint() -> rrb.Blueprint:
+    """The layout a recording opens on: cells (2D), sheet (3D), metrics (plots)."""
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial2DView(name="cells", origin="/sheet/cells"),
+                rrb.TensorView(name="ignition time [s]", origin="/sheet/ignition_time"),
+            ),
+            rrb.Spatial3DView(name="sheet", origin="/",
+                              contents=["/sheet/mesh", "/lattice/**", "/fire/**"]),
+            rrb.TimeSeriesView(name="metrics", origin="/metrics"),
+            column_shares=[1, 2, 1],
+        ),
+        collapse_panels=False,
+    )
+
+
+class RerunRecorder(Recorder):
+    """Writes a run to ``path`` (a ``.rrd`` file)."""
+
+    def __init__(self, path: str | Path, config: Experiment):
+        self.path = Path(path)
+        self.options = config.recording
+        self.stream: rr.RecordingStream | None = None
+        self.mesh: DisplayMesh | None = None
+        self._last_triangles: np.ndarray | None = None
+        self._next_ignition_log = 0.0
+        self._last_state: tuple[Model, State] | None = None
+        self._ignition_logged_step: int | None = None
+        self._metric_rows: list[tuple[int, float, dict[str, float]]] = []
+
+    def open(self, run: RunInfo, model: Model) -> None:
+        stream = rr.RecordingStream(APPLICATION_ID, recording_id=f"{run.experiment}-"
+                                    f"{run.config_hash}")
+        stream.set_log_time_enabled(False)
+        try:
+            stream.save(self.path, default_blueprint=blueprint())
+        except Exception as exc:  # rerun raises its own error types for unwritable paths
+            raise BurnsimError(f"cannot write recording {self.path}: {exc}") from None
+        stream.send_property(PROPERTIES, rr.AnyValues(
+            experiment=run.experiment, config=run.config_json, config_hash=run.config_hash,
+            seed=run.seed, burnsim_version=run.burnsim_version, rerun_version=rr.__version__,
+        ))
+        self.stream = stream
+        if self.options.cells:
+            stream.log("/sheet/cells", rr.AnnotationContext(
+                [rr.AnnotationInfo(id=k, label=name, color=STATE_COLOURS[k])
+                 for k, name in STATE_NAMES.items()]), static=True)
+        if self.options.mesh:
+            self.mesh = DisplayMesh.build(model, self.options.mesh_cells)
+            stream.log("/sheet/mesh", rr.Mesh3D(vertex_positions=self.mesh.rest_positions(),
+                                                triangle_indices=self.mesh.triangles),
+                       static=True)
+
+    def frame(self, model: Model, state: State, metrics: dict[str, float]) -> None:
+        stream = self.stream
+        stream.set_time("step", sequence=state.step)
+        stream.set_time("sim_time", duration=state.time)
+        grid = model.grid
+        if self.options.cells:
+            stream.log("/sheet/cells", rr.SegmentationImage(grid.unpad(state.cells.state)))
+            if state.time >= self._next_ignition_log - 1e-9:
+                self._log_ignition_time(model, state)
+                self._next_ignition_log = math.floor(state.time + 1e-9) + 1.0
+        if self.mesh is not None:
+            triangles = self.mesh.kept_triangles(model, state)
+            # Burnt blocks never come back, so the kept set changes iff its size does.
+            changed = (self._last_triangles is None
+                       or triangles.shape != self._last_triangles.shape)
+            stream.log("/sheet/mesh", rr.Mesh3D.from_fields(
+                vertex_colors=self.mesh.vertex_colours(model, state),
+                triangle_indices=triangles if changed else None))
+            if changed:
+                self._last_triangles = triangles
+        if self.options.metrics:
+            self._metric_rows.append((state.step, state.time, metrics))
+            if len(self._metric_rows) >= METRIC_BATCH:
+                self._send_metrics()
+        self._last_state = (model, state)
+
+    def _send_metrics(self) -> None:
+        """Send the buffered metric rows as columns (much faster than one log per value)."""
+        rows, self._metric_rows = self._metric_rows, []
+        if not rows:
+            return
+        indexes = [rr.TimeColumn("step", sequence=[r[0] for r in rows]),
+                   rr.TimeColumn("sim_time", duration=[r[1] for r in rows])]
+        for name in rows[0][2]:
+            values = np.array([r[2][name] for r in rows], dtype=np.float64)
+            self.stream.send_columns(f"/metrics/{name}", indexes=indexes,
+                                     columns=rr.Scalars.columns(scalars=values))
+
+    def _log_ignition_time(self, model: Model, state: State) -> None:
+        grid = model.grid
+        times = np.where(grid.unpad(state.front.ignited), grid.unpad(state.front.arrival), -1.0)
+        self.stream.log("/sheet/ignition_time",
+                        rr.Tensor(times.astype(np.float32), dim_names=("y", "x")))
+        self._ignition_logged_step = state.step
+
+    def close(self) -> None:
+        if self.stream is None:
+            return
+        self._send_metrics()
+        if self._last_state is not None and self.options.cells:
+            model, state = self._last_state
+            if self._ignition_logged_step != state.step:
+                self.stream.set_time("step", sequence=state.step)
+                self.stream.set_time("sim_time", duration=state.time)
+                self._log_ignition_time(model, state)
+        self.stream.flush()
+        self.stream.disconnect()
+        self.stream = None

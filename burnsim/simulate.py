@@ -1,0 +1,115 @@
+"""The run loop: build the model once, step it, hand frames to a recorder."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from burnsim import __version__
+from burnsim.config import Experiment
+from burnsim.errors import NonFiniteStateError
+from burnsim.experiments import config_hash, config_json
+from burnsim.metrics import scene_metrics
+from burnsim.model import Model, build_model
+from burnsim.recording.base import NullRecorder, Recorder, RunInfo
+from burnsim.state import State, initial_state
+from burnsim.step import step
+
+
+@dataclass
+class Result:
+    """The outcome of :func:`simulate`.
+
+    Attributes:
+        config: the config that ran.
+        model: its model.
+        state: the final state.
+        times: (S + 1,) float64 [s] simulated time after each step, from t = 0.
+        metrics: name -> (S + 1,) float64, every metric after each step.
+        frame_steps: steps that were handed to the recorder.
+        wall_time: seconds of wall-clock time the step loop took.
+    """
+
+    config: Experiment
+    model: Model
+    state: State
+    times: np.ndarray
+    metrics: dict[str, np.ndarray]
+    frame_steps: list[int]
+    wall_time: float
+
+    @property
+    def steps(self) -> int:
+        return self.state.step
+
+    def final_metrics(self) -> dict[str, float]:
+        return {name: float(values[-1]) for name, values in self.metrics.items()}
+
+
+def frame_schedule(dt: float, steps: int, frame_rate: float) -> np.ndarray:
+    """Steps recorded at ``frame_rate`` frames per simulated second.
+
+    Step 0, every step in which ``t * frame_rate`` passes a whole number, and
+    the last step. ``dt`` [s], ``frame_rate`` [1/s]; returns sorted int64 steps.
+    """
+    frame_index = np.floor(np.arange(steps + 1) * dt * frame_rate + 1e-9)
+    chosen = np.flatnonzero(np.diff(frame_index) > 0) + 1
+    return np.unique(np.concatenate([[0], chosen, [steps]])).astype(np.int64)
+
+
+def run_info(config: Experiment) -> RunInfo:
+    """The identity of a run of ``config``."""
+    return RunInfo(config.name, config_json(config), config_hash(config), config.seed,
+                   __version__)
+
+
+def simulate(config: Experiment, *, recorder: Recorder | None = None,
+             steps: int | None = None,
+             progress: Callable[[int, int], None] | None = None) -> Result:
+    """Run ``config`` and return its final state and metric history.
+
+    Args:
+        config: a validated experiment.
+        recorder: where frames go (default: nowhere).
+        steps: run this many steps instead of the config's.
+        progress: called as ``progress(step, total)`` after every step.
+
+    The recorder is closed however the run ends (a non-finite state raises
+    :class:`~burnsim.errors.NonFiniteStateError`, Ctrl-C raises
+    KeyboardInterrupt), so what was recorded stays readable.
+    """
+    recorder = recorder or NullRecorder()
+    rng = np.random.default_rng(config.seed)
+    model = build_model(config, rng)
+    total = model.steps if steps is None else steps
+    state = initial_state(model)
+    observables = scene_metrics(model)
+    history = {name: np.full(total + 1, np.nan) for name in observables}
+    schedule = set(frame_schedule(model.dt, total, model.frame_rate).tolist())
+    frames: list[int] = []
+    started = time.perf_counter()
+    recorder.open(run_info(config), model)
+    try:
+        for k in range(total + 1):
+            if k > 0:
+                step(model, state)
+            values = {name: fn(model, state) for name, fn in observables.items()}
+            for name, value in values.items():
+                if not math.isfinite(value):
+                    raise NonFiniteStateError(f"metric {name}", state.step, state.time,
+                                              "in the metrics of the whole sheet")
+                history[name][k] = value
+            if k in schedule:
+                recorder.frame(model, state, values)
+                frames.append(k)
+            if progress is not None and k > 0:
+                progress(k, total)
+    finally:
+        recorder.close()
+    wall = time.perf_counter() - started
+    times = np.arange(total + 1) * model.dt
+    return Result(config, model, state, times, history, frames, wall)

@@ -1,0 +1,194 @@
+"""Fire spread: exact solutions, convergence, the paper's lattice metrics, clamping, grain."""
+
+import numpy as np
+import pytest
+import skfmm
+from scipy import ndimage
+
+from burnsim import simulate
+from burnsim.cells import BURNING, BURNT, UNBURNT, fringe
+from burnsim.spread import arrival_times, base_speed, slope_squared, spread_speed
+
+SPEED = 0.5  # m/s
+
+
+def point_source(n: int):
+    """Flat unit sheet, uniform speed, one source cell at the centre; exact times and mask."""
+    h = 1.0 / n
+    centre = n // 2
+    ignited = np.zeros((n, n), bool)
+    ignited[centre, centre] = True
+    rows, cols = np.mgrid[0:n, 0:n]
+    distance = np.hypot(rows - centre, cols - centre) * h
+    return h, ignited, distance, distance >= 0.1
+
+
+def max_relative_error(times, exact, mask):
+    return float(np.max(np.abs(times[mask] - exact[mask]) / exact[mask]))
+
+
+def flat_error(n: int, method: str) -> float:
+    h, ignited, distance, far = point_source(n)
+    times = arrival_times(np.full((n, n), SPEED), ignited, h, method=method)
+    return max_relative_error(times, distance / SPEED, far)
+
+
+def skfmm_error(n: int) -> float:
+    h, _, distance, far = point_source(n)
+    times = skfmm.travel_time(distance - 0.5 * h, np.full((n, n), SPEED), dx=h, order=2)
+    return max_relative_error(np.asarray(times) + 0.5 * h / SPEED, distance / SPEED, far)
+
+
+def test_moore_reproduces_the_octagon_metric():
+    # max(|dx|, |dy|) + (sqrt 2 - 1) min(|dx|, |dy|) overshoots by 8.24% at 22.5 degrees.
+    assert flat_error(128, "moore") == pytest.approx(0.0824, abs=0.001)
+
+
+def test_von_neumann_reproduces_the_diamond_metric():
+    assert flat_error(128, "von_neumann") == pytest.approx(np.sqrt(2) - 1, abs=0.002)
+
+
+def test_eikonal_converges_and_beats_scikit_fmm():
+    errors = {n: flat_error(n, "eikonal") for n in (128, 256, 512)}
+    assert errors[256] <= 0.010
+    assert errors[512] <= 0.006
+    assert errors[512] < errors[256] < errors[128]
+    for n in (256, 512):
+        assert errors[n] <= skfmm_error(n)
+
+
+def test_eikonal_follows_a_sheet_bent_into_a_cylinder():
+    n, radius = 256, 0.35
+    h, ignited, distance, far = point_source(n)
+    rows, cols = np.mgrid[0:n, 0:n]
+    x, y = (cols + 0.5) * h - 0.5, (rows + 0.5) * h
+    angle = x / radius
+    surface = np.stack([radius * np.sin(angle), y, radius * (1 - np.cos(angle))], axis=-1)
+    assert np.ptp(surface[..., 2]) > 0.25  # really bent
+    times = arrival_times(np.full((n, n), SPEED), ignited, h, surface=surface)
+    # Geodesics on a cylinder are straight lines once unrolled: the flat distance.
+    assert max_relative_error(times, distance / SPEED, far) <= 0.010
+
+
+def test_speed_is_clamped_never_negative_or_nan():
+    base = np.full(6, 2.0)
+    grad2 = np.array([0.0, 0.25, 0.5, 1.0, 1e30, np.inf])
+    speed = spread_speed(base, 2.0, np.minimum(grad2, 1e12))
+    assert np.all(np.isfinite(speed)) and np.all(speed >= 0)
+    np.testing.assert_allclose(speed, [2.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+    on_edge = np.array([[[1.0, 0.0, 0.0]]])
+    rest = np.array([[[0.0, 0.0, 1.0]]])
+    assert np.isfinite(slope_squared(on_edge, rest)).all()
+    assert spread_speed(np.array([2.0]), 0.0, slope_squared(on_edge, rest)[0]) == 2.0
+
+
+def test_a_stalled_band_stops_the_fire():
+    n = 64
+    speed = np.full((n, n), SPEED)
+    speed[:, 40:44] = spread_speed(speed[:, 40:44], 4.0, np.full((n, 4), 0.3))  # Cv grad^2 >= 1
+    ignited = np.zeros((n, n), bool)
+    ignited[32, 10] = True
+    times = arrival_times(speed, ignited, 1.0 / n)
+    assert np.isfinite(times[:, :40]).all()
+    assert np.isinf(times[:, 40:]).all()
+
+
+def test_line_source_matches_the_distance_to_the_segment(small_config):
+    config = small_config("spread-lines", cells=128, steps=400,
+                          extra=["sheet.material.grain.amplitude=0", "ignition.points=[]"])
+    result = simulate(config)
+    grid = result.model.grid
+    times = grid.unpad(result.state.front.arrival)
+    segment = np.array(config.ignition.lines[0].start), np.array(config.ignition.lines[0].end)
+    rest = grid.flat_centres()[..., :2]
+    span = segment[1] - segment[0]
+    along = np.clip((rest - segment[0]) @ span / (span @ span), 0, 1)
+    distance = np.linalg.norm(rest - segment[0] - along[..., None] * span, axis=-1)
+    exact = distance / (config.sheet.material.V0 * config.sheet.side / 128)
+    far = (distance >= 0.1 * config.sheet.side) & np.isfinite(times)
+    assert far.sum() > 1000
+    assert max_relative_error(times, exact, far) <= 0.01
+
+
+def centred_circle(small_config, cells, dt, steps):
+    x = (cells // 2 + 0.5) / cells  # a cell centre, so the mask solve starts at the same point
+    return small_config("spread-circle", cells=cells, steps=steps,
+                        extra=[f"dt={dt}", f"ignition.points.0.x={x}", f"ignition.points.0.y={x}"])
+
+
+def test_stepped_front_matches_the_static_solver(small_config):
+    config = centred_circle(small_config, 64, 0.05, 120)
+    result = simulate(config)
+    grid = result.model.grid
+    stepped = grid.unpad(result.state.front.arrival)
+    ignited = grid.unpad(result.state.front.ignited)
+    speed = np.full((64, 64), config.sheet.material.V0 * config.sheet.side / 128)
+    source = np.zeros((64, 64), bool)
+    source[32, 32] = True
+    static = arrival_times(speed, source, grid.spacing)
+    assert np.array_equal(ignited, static <= result.state.time)
+    assert np.max(np.abs(stepped[ignited] - static[ignited])) <= config.dt
+    assert np.max(np.abs(stepped[ignited] - static[ignited])) <= 1e-6
+
+
+def test_halving_dt_does_not_move_the_front(small_config):
+    coarse = simulate(centred_circle(small_config, 64, 0.1, 40))
+    fine = simulate(centred_circle(small_config, 64, 0.05, 80))
+    grid = coarse.model.grid
+    a, b = (grid.unpad(r.state.front.arrival) for r in (coarse, fine))
+    burnt = grid.unpad(coarse.state.front.ignited)
+    assert np.array_equal(burnt, grid.unpad(fine.state.front.ignited))
+    assert np.max(np.abs(a[burnt] - b[burnt])) <= 0.05
+
+
+def test_delayed_point_ignites_at_its_start_time(small_config):
+    config = small_config("spread-circle", cells=64, steps=90,
+                          extra=["ignition.points.0.time=1.5", "ignition.points.0.x=0.3"])
+    result = simulate(config)
+    grid = result.model.grid
+    times = grid.unpad(result.state.front.arrival)
+    assert np.nanmin(np.where(np.isfinite(times), times, np.nan)) >= 1.5
+    assert result.metrics["ignited_fraction"][int(1.5 / config.dt) - 1] == 0.0
+
+
+def test_cell_states_follow_the_arrival_times(small_config):
+    result = simulate(small_config("spread-circle", cells=48, steps=150))
+    grid, state = result.model.grid, result.state
+    times = grid.unpad(state.front.arrival)
+    code = grid.unpad(state.cells.state)
+    duration = result.model.burn_duration
+    now = state.time
+    ignited = grid.unpad(state.front.ignited)
+    assert np.array_equal(code == UNBURNT, ~ignited)
+    assert np.array_equal(code == BURNT, ignited & (times + duration <= now))
+    assert np.array_equal(code == BURNING, ignited & (times + duration > now))
+    assert (code == BURNT).sum() == state.cells.burnt_count
+    # The fringe is exactly the burning cells with an unburnt one among their 8 neighbours.
+    unburnt_near = ndimage.binary_dilation(code == UNBURNT, structure=np.ones((3, 3)))
+    expected = np.flatnonzero((code == BURNING) & unburnt_near)
+    rows, cols = grid.from_padded_index(fringe(state.cells, result.model.fringe_offsets))
+    assert np.array_equal(np.sort(rows * grid.cols + cols), expected)
+    assert expected.size > 0
+
+
+def test_grain_is_seeded_and_sized():
+    def draw(seed, amplitude=0.2):
+        return base_speed(3.5, 1.0, (128, 128), 1 / 128, amplitude, 0.03,
+                          np.random.default_rng(seed))
+
+    assert np.array_equal(draw(3), draw(3))
+    assert not np.array_equal(draw(3), draw(4))
+    relative = draw(3) / (3.5 / 128) - 1
+    assert relative.std() == pytest.approx(0.2, rel=0.05)
+    assert abs(relative.mean()) < 0.05
+    assert np.ptp(draw(3, amplitude=0.0)) == 0.0
+
+
+def test_grainy_fronts_are_ragged_but_reproducible(small_config):
+    extra = ["sheet.material.grain.amplitude=0.3"]
+    a = simulate(small_config("spread-circle", cells=64, steps=60, extra=extra))
+    b = simulate(small_config("spread-circle", cells=64, steps=60, extra=extra))
+    c = simulate(small_config("spread-circle", cells=64, steps=60, extra=extra + ["seed=9"]))
+    arrival = [r.model.grid.unpad(r.state.front.arrival) for r in (a, b, c)]
+    assert np.array_equal(arrival[0], arrival[1])
+    assert not np.array_equal(arrival[0], arrival[2])
