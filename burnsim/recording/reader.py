@@ -40,6 +40,11 @@ def _table(store, index: str | None, contents: str):
     return store.reader(index, contents=contents).to_arrow_table()
 
 
+def read_entities(store) -> list[str]:
+    """Entity paths that hold data (properties excluded), sorted."""
+    return sorted(p for p in store.schema().entity_paths() if not p.startswith("/__"))
+
+
 def read_properties(store) -> dict[str, Any]:
     """The burnsim recording properties: experiment, config (parsed), hash, seed, versions."""
     table = _table(store, None, f"/__properties/{PROPERTIES}")

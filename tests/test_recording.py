@@ -1,0 +1,144 @@
+"""Recordings read back with Rerun's own reader and CLI: entities, frames, values, properties."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from burnsim import simulate
+from burnsim.cli import app
+from burnsim.experiments import config_json
+from burnsim.recording.reader import (
+    open_store,
+    read_entities,
+    read_frames,
+    read_metrics,
+    read_properties,
+    read_summary,
+)
+from burnsim.recording.rerun_recorder import RerunRecorder
+
+RERUN = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
+
+
+def rerun_cli(*args):
+    return subprocess.run([RERUN, *args], capture_output=True, text=True, timeout=300,
+                          env=dict(os.environ, CI="1"))
+
+
+def record(config, path):
+    return simulate(config, recorder=RerunRecorder(path, config))
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    from burnsim.experiments import load_experiment
+
+    config = load_experiment("paper", ["sheet.cells=32", "recording.frame_rate=10"], steps=75)
+    path = tmp_path_factory.mktemp("rec") / "paper.rrd"
+    return config, record(config, path), path
+
+
+def test_recording_verifies(recorded):
+    _, _, path = recorded
+    done = rerun_cli("rrd", "verify", str(path))
+    assert done.returncode == 0, done.stderr
+
+
+def test_recording_holds_the_entities_and_frames(recorded):
+    _, result, path = recorded
+    store = open_store(path)
+    entities = read_entities(store)
+    assert {"/sheet/cells", "/sheet/ignition_time", "/sheet/mesh"} <= set(entities)
+    assert {f"/metrics/{name}" for name in result.metrics} <= set(entities)
+    assert not any(e.startswith(("/lattice", "/fire")) for e in entities)  # no such process
+    steps, times = read_frames(store)
+    assert steps.tolist() == result.frame_steps
+    np.testing.assert_allclose(times, np.array(result.frame_steps) * result.model.dt,
+                               atol=1e-9)
+
+
+def test_metric_values_equal_the_in_memory_ones(recorded):
+    _, result, path = recorded
+    series = read_metrics(open_store(path))
+    assert set(series) == set(result.metrics)
+    for name, (steps, values) in series.items():
+        assert steps.tolist() == result.frame_steps
+        np.testing.assert_array_equal(values, result.metrics[name][steps])
+
+
+def test_cells_image_is_the_final_state(recorded):
+    _, result, path = recorded
+    table = open_store(path).reader("step", contents="/sheet/cells").to_arrow_table()
+    last = table.slice(table.num_rows - 1).to_pylist()[0]
+    pixels = np.frombuffer(bytes(last["/sheet/cells:SegmentationImage:buffer"][0]), np.uint8)
+    expected = result.model.grid.unpad(result.state.cells.state)
+    np.testing.assert_array_equal(pixels.reshape(expected.shape), expected)
+
+
+def test_properties_hold_the_resolved_config(recorded):
+    config, _, path = recorded
+    props = read_properties(open_store(path))
+    assert props["config"] == json.loads(config_json(config))
+    assert props["experiment"] == "paper" and props["seed"] == config.seed
+    assert props["rerun_version"].startswith("0.41")
+
+
+def test_same_seed_compares_equal_other_seed_does_not(tmp_path, small_config):
+    config = small_config("paper", cells=24, steps=20)
+    other = small_config("paper", cells=24, steps=20, extra=["seed=99"])
+    a, b, c = tmp_path / "a.rrd", tmp_path / "b.rrd", tmp_path / "c.rrd"
+    record(config, a)
+    record(config, b)
+    record(other, c)
+    same = rerun_cli("rrd", "compare", "--unordered", str(a), str(b))
+    assert same.returncode == 0, same.stderr
+    assert rerun_cli("rrd", "compare", "--unordered", str(a), str(c)).returncode != 0
+
+
+def test_inspect_prints_the_summary(recorded):
+    config, result, path = recorded
+    out = CliRunner().invoke(app, ["inspect", str(path)])
+    assert out.exit_code == 0, out.output
+    assert f"frames         {len(result.frame_steps)}" in out.stdout
+    assert "experiment     paper" in out.stdout
+    summary = read_summary(path)
+    assert summary.final_metrics == pytest.approx(result.final_metrics())
+    assert summary.sim_time == pytest.approx(result.state.time)
+
+
+def test_inspect_refuses_missing_and_corrupt_files(tmp_path):
+    junk = tmp_path / "junk.rrd"
+    junk.write_bytes(b"not a recording at all")
+    for target, needle in ((tmp_path / "missing.rrd", "no such file"),
+                           (junk, "not a readable Rerun recording")):
+        out = CliRunner().invoke(app, ["inspect", str(target)])
+        assert out.exit_code == 2
+        assert needle in out.stderr and "Traceback" not in out.output
+
+
+def test_ctrl_c_leaves_a_readable_recording(tmp_path):
+    out = tmp_path / "interrupted.rrd"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "burnsim.cli", "run", "paper", "--out", str(out),
+         "--set", "sheet.cells=64", "--set", "duration=80000", "--set", "dt=0.05"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ, CI="1"))
+    deadline = time.time() + 120
+    while (proc.poll() is None and time.time() < deadline
+           and not (out.exists() and out.stat().st_size > 50_000)):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert rerun_cli("rrd", "verify", str(out)).returncode == 0
+    summary = read_summary(out)
+    assert summary.frames > 1 and "burnt_fraction" in summary.final_metrics
