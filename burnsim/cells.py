@@ -57,10 +57,12 @@ def burn_out(cells: Cells, ignition_time: np.ndarray, burn_duration: float,
     return out
 
 
-def fringe(cells: Cells, offsets: np.ndarray) -> np.ndarray:
-    """Padded indices of the fringe: burning cells with an unburnt neighbour.
+def fringe(cells: Cells, band: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Padded indices of the fringe: burning cells with an unburnt neighbour (sorted).
 
-    ``offsets`` are the neighbour offsets (8 for the paper's adjacent cells).
+    Neighbours are the spread stencil's ``offsets``. Every unburnt neighbour
+    of a burning cell is in the front's ``band`` (padded indices), so the
+    fringe is found from the band alone: cost grows with the front's length.
     """
-    neighbours = cells.state[cells.burning[:, None] + offsets[None, :]]
-    return cells.burning[np.any(neighbours == UNBURNT, axis=1)]
+    around = np.unique((band[:, None] + offsets[None, :]).ravel())
+    return around[cells.state[around] == BURNING]

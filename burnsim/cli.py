@@ -168,6 +168,45 @@ def run(
     typer.echo("\n".join(lines))
 
 
+bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",
+                        no_args_is_help=True)
+app.add_typer(bench_app, name="bench")
+
+
+@bench_app.command("spread")
+def bench_spread(
+    cells: Annotated[list[int] | None, typer.Option(
+        "--cells", help="resolutions of the accuracy table (repeatable)")] = None,
+    step_cells: Annotated[list[int] | None, typer.Option(
+        "--step-cells", help="resolutions of the ms/step table (repeatable)")] = None,
+    seconds: Annotated[float, typer.Option(help="simulated seconds of the timed burn")] = 10.0,
+) -> None:
+    """Front solvers on the flat point source: max relative error and time; ms per step."""
+    from burnsim import bench
+
+    methods = ["von_neumann", "moore", "eikonal"]
+    try:
+        import skfmm  # noqa: F401
+
+        methods.append("skfmm")
+    except ImportError:
+        typer.echo("(scikit-fmm not installed: its column is left out)", err=True)
+    rows = []
+    for n in cells or [128, 256, 512]:
+        found = [bench.spread_accuracy(n, m) for m in methods]
+        rows.append([str(n)] + [f"{100 * r.max_error:.3f}% ({1e3 * r.seconds:.0f} ms)"
+                                for r in found])
+    typer.echo("max relative arrival error, cells >= 0.1 L from a centre point source "
+               "(solve time)")
+    typer.echo(bench.format_table(["N", *methods], rows))
+    timed = []
+    for n in step_cells or [128, 512, 1024]:
+        ms, steps = bench.spread_step_time(n, seconds)
+        timed.append([str(n), str(steps), f"{ms:.3f}"])
+    typer.echo(f"\nflat eikonal burn from the centre, {seconds:g} s simulated, dt = 1/30 s")
+    typer.echo(bench.format_table(["N", "steps", "ms/step"], timed))
+
+
 @app.command()
 def inspect(
     recording: Annotated[Path, typer.Argument(help="a .rrd file written by burnsim run")],

@@ -29,7 +29,8 @@ def ignited_fraction(model: Model, state: State) -> float:
 
 def fringe_length(model: Model, state: State) -> float:
     """Fringe cells times the cell size [m]: the length of the burning edge."""
-    return cells.fringe(state.cells, model.fringe_offsets).size * model.grid.spacing
+    return cells.fringe(state.cells, state.front.band, model.kernel.offsets).size * (
+        model.grid.spacing)
 
 
 def front_radius(model: Model, state: State) -> float:

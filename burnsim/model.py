@@ -34,7 +34,6 @@ class Model:
         point_source: (x, y) [m] of the only ignition when it is a single point at
             t = 0, else None (the front radius is defined only then).
         frame_rate: recorded frames per simulated second [1/s].
-        fringe_offsets: (8,) neighbour offsets that define the fringe.
     """
 
     grid: Grid
@@ -50,7 +49,6 @@ class Model:
     sources: tuple[ignition.Source, ...]
     point_source: tuple[float, float] | None
     frame_rate: float
-    fringe_offsets: np.ndarray
 
 
 def _sources(config: Experiment, grid: Grid) -> list[ignition.Source]:
@@ -89,5 +87,4 @@ def build_model(config: Experiment, rng: np.random.Generator) -> Model:
         sources=tuple(_sources(config, grid)),
         point_source=(points[0].x, points[0].y) if single else None,
         frame_rate=config.recording.frame_rate,
-        fringe_offsets=grid.offsets(8),
     )

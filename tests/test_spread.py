@@ -163,10 +163,13 @@ def test_cell_states_follow_the_arrival_times(small_config):
     assert np.array_equal(code == BURNT, ignited & (times + duration <= now))
     assert np.array_equal(code == BURNING, ignited & (times + duration > now))
     assert (code == BURNT).sum() == state.cells.burnt_count
-    # The fringe is exactly the burning cells with an unburnt one among their 8 neighbours.
-    unburnt_near = ndimage.binary_dilation(code == UNBURNT, structure=np.ones((3, 3)))
+    # The fringe is exactly the burning cells with an unburnt one among their 4 neighbours
+    # (the eikonal stencil), found here by brute force over the whole grid.
+    cross = ndimage.generate_binary_structure(2, 1)
+    unburnt_near = ndimage.binary_dilation(code == UNBURNT, structure=cross)
     expected = np.flatnonzero((code == BURNING) & unburnt_near)
-    rows, cols = grid.from_padded_index(fringe(state.cells, result.model.fringe_offsets))
+    found = fringe(state.cells, state.front.band, result.model.kernel.offsets)
+    rows, cols = grid.from_padded_index(found)
     assert np.array_equal(np.sort(rows * grid.cols + cols), expected)
     assert expected.size > 0
 
