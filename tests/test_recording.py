@@ -14,6 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from burnsim import simulate
+from burnsim.appearance import DisplayMesh
 from burnsim.cli import app
 from burnsim.experiments import config_json
 from burnsim.recording.reader import (
@@ -42,7 +43,7 @@ def record(config, path):
 def recorded(tmp_path_factory):
     from burnsim.experiments import load_experiment
 
-    config = load_experiment("paper", ["sheet.cells=32", "recording.frame_rate=10"], steps=75)
+    config = load_experiment("paper", ["sheet.cells=32", "recording.frame_rate=10"], steps=180)
     path = tmp_path_factory.mktemp("rec") / "paper.rrd"
     return config, record(config, path), path
 
@@ -142,3 +143,18 @@ def test_ctrl_c_leaves_a_readable_recording(tmp_path):
     assert rerun_cli("rrd", "verify", str(out)).returncode == 0
     summary = read_summary(out)
     assert summary.frames > 1 and "burnt_fraction" in summary.final_metrics
+
+
+def test_mesh_loses_the_burnt_blocks(recorded):
+    _, result, path = recorded
+    reader = open_store(path).reader("step", contents="/sheet/mesh", fill_latest_at=True)
+    table = reader.to_arrow_table()
+    rows = table.to_pylist()
+    first = rows[0]["/sheet/mesh:Mesh3D:triangle_indices"]
+    last = rows[-1]["/sheet/mesh:Mesh3D:triangle_indices"]
+    mesh = DisplayMesh.build(result.model, result.config.recording.mesh_cells)
+    kept = mesh.kept_triangles(result.model, result.state)
+    assert len(first) == len(mesh.triangles)
+    assert len(last) == len(kept) < len(first)  # holes where the sheet burnt away
+    colours = rows[-1]["/sheet/mesh:Mesh3D:vertex_colors"]
+    assert len(colours) == len(mesh.rest_positions())

@@ -90,9 +90,10 @@ class RerunRecorder(Recorder):
                  for k, name in STATE_NAMES.items()]), static=True)
         if self.options.mesh:
             self.mesh = DisplayMesh.build(model, self.options.mesh_cells)
-            stream.log("/sheet/mesh", rr.Mesh3D(vertex_positions=self.mesh.rest_positions(),
-                                                triangle_indices=self.mesh.triangles),
-                       static=True)
+            # Static data shadows temporal data of the same component in Rerun: only what
+            # never changes (the flat sheet's positions) is static; triangles are per frame.
+            stream.log("/sheet/mesh", rr.Mesh3D.from_fields(
+                vertex_positions=self.mesh.rest_positions()), static=True)
 
     def frame(self, model: Model, state: State, metrics: dict[str, float]) -> None:
         stream = self.stream
