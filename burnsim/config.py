@@ -143,6 +143,115 @@ class Spread(Strict):
     )
 
 
+Vector3 = tuple[float, float, float]
+
+
+class Lattice(Strict):
+    """The FFD control lattice of couples and its mass-spring dynamics (paper §4).
+
+    Table 1 gives ``mass, Cp, Cdamping, Kstructure, Kshear, Kflex``; every
+    other value is ours to choose and each experiment file says what it chose.
+    """
+
+    nx: int = Field(16, ge=1, le=256, description="lattice cells along x [1], range [1, 256]")
+    ny: int = Field(16, ge=1, le=256, description="lattice cells along y [1], range [1, 256]")
+    thickness: float = Field(
+        0.002, gt=0.0, le=1.0,
+        description="distance between the top and bottom layers [m], range (0, 1]")
+    basis: Literal["trilinear", "bernstein"] = Field(
+        "trilinear",
+        description="FFD basis: trilinear (local, default) or bernstein (Sederberg-Parry)")
+    mass: float = Field(..., gt=0.0, le=1e4, description="sheet mass [kg] (Table 1)")
+    Cp: float = Field(1.0, ge=0.0, le=1e6, description="pyrolysis coefficient, eq. (3) (Table 1)")
+    Cdamping: float = Field(
+        1.7, ge=0.0, le=1e6,
+        description="damping coefficient, eq. (12) [kg/s for the whole sheet] (Table 1)")
+    Kstructure: float = Field(..., gt=0.0, le=1e9, description="structural springs [N/m]")
+    Kshear: float = Field(..., gt=0.0, le=1e9, description="shear springs [N/m]")
+    Kflex: float = Field(..., gt=0.0, le=1e9, description="flexion springs [N/m]")
+    alpha: float = Field(
+        0.0, ge=-1e6, le=1e6,
+        description="heat deformation coefficient, eq. (6) [rad per unit of heat difference]")
+    beta: float = Field(
+        0.0, ge=-1e6, le=1e6,
+        description="pyrolysis deformation coefficient, eq. (6) [rad per unit of pyrolysis]")
+    Ct: float = Field(1.0, ge=0.0, le=1e9, description="heat coefficient, eq. (2) [1]")
+    dmin: float = Field(
+        0.005, gt=0.0, le=10.0,
+        description="minimum distance of eqs. (2) and (3) [m], range (0, 10]")
+    flame_height: float = Field(
+        0.01, ge=0.0, le=10.0,
+        description="height of a burning cell's heat source above its top face [m] "
+                    "(used when the scene has no particles)")
+    flame_temperature: float = Field(
+        1200.0, ge=0.0, le=1e5, description="temperature of that heat source [K]")
+    buoyancy: float = Field(
+        0.0, ge=0.0, le=1e6,
+        description="upward force per unit of heat received per second [N s / heat]")
+    plasticity: float = Field(
+        0.5, ge=0.0, le=1e3,
+        description="rate at which springs in burning or burnt areas take their current "
+                    "length as rest length [1/s], so curls persist")
+    stretch_limit: float | None = Field(
+        None, gt=0.0, le=10.0,
+        description="Provot's deformation constraint: largest spring strain [1], off if unset")
+    crumple_time: float | None = Field(
+        None, gt=0.0, le=10.0,
+        description="time tau over which the crumple force turns a couple by its rotation, "
+                    "eqs. (7)-(8) [s]; unset = the step dt (the paper's reading, whose force "
+                    "grows as 1/dt)")
+    residual_mass: float = Field(
+        0.05, gt=0.0, le=1.0,
+        description="share of an area's mass left once it has burnt (ash) [1], range (0, 1]")
+    weakening_time: float = Field(
+        1.0, gt=0.0, le=1e3,
+        description="time over which springs of burnt material fade out [s], range (0, 1000]")
+
+
+class Integrator(Strict):
+    """How the lattice is stepped in time (eqs. 13-15 and stable alternatives)."""
+
+    scheme: Literal["symplectic", "projective", "explicit"] = Field(
+        "symplectic",
+        description="symplectic: semi-implicit Euler, implicit damping, automatic substeps; "
+                    "projective: projective dynamics, prefactored; explicit: the paper's")
+    substeps: int | None = Field(
+        None, ge=1, le=100_000,
+        description="substeps per step [1]; unset = automatic from the stiffness bound")
+    max_substeps: int = Field(
+        2000, ge=1, le=100_000, description="most automatic substeps per step [1]")
+    iterations: int = Field(
+        10, ge=1, le=1000, description="projective: local/global iterations per step [1]")
+
+
+class Wind(Strict):
+    """A uniform wind, optionally gusting, acting on the sheet as an outer force."""
+
+    velocity: Vector3 = Field((0.0, 0.0, 0.0), description="mean wind velocity [m/s]")
+    gust_amplitude: float = Field(
+        0.0, ge=0.0, le=10.0, description="relative amplitude of the gusts [1], range [0, 10]")
+    gust_period: float = Field(2.0, gt=0.0, le=1e4, description="period of the gusts [s]")
+    drag: float = Field(
+        1.2, ge=0.0, le=1e4,
+        description="normal drag coefficient [kg/m^3]: F = drag A ((w - v).n) |(w - v).n| n")
+
+
+Edge = Literal["top", "bottom", "left", "right"]
+
+
+class Environment(Strict):
+    """Gravity, the ground, and what holds the sheet."""
+
+    gravity: Vector3 = Field((0.0, 0.0, -9.81), description="gravity [m/s^2]")
+    ground: float | None = Field(
+        None, ge=-1e4, le=1e4,
+        description="height z of a ground plane the sheet rests on [m]; none if unset")
+    pinned_edges: list[Edge] = Field(
+        default_factory=list,
+        description="lattice edges held in place: top (y = side), bottom (y = 0), left, right")
+    wind: Wind | None = Field(None, description="wind; none if unset")
+
+
 class Recording(Strict):
     """What a run writes to its recording."""
 
@@ -157,6 +266,25 @@ class Recording(Strict):
         description="most display cells per side of the recorded mesh [1], range [1, 4096]",
     )
     metrics: bool = Field(True, description="log the scalar metrics")
+
+
+def stable_step_bound(config: Experiment) -> float:
+    """Largest explicit step [s] for the lattice: ``0.9 * 2 / sqrt(2 sum(k) / m)``.
+
+    Uses the stiffest node (sum of its springs' stiffness: 4 structural, 4 shear
+    and 4 flexion) and the lightest vertex mass
+    (the residual mass of a burnt area), so the bound holds for the whole run.
+    Explicit damping adds ``dt < 2 m / c`` for the explicit scheme.
+    """
+    lattice = config.lattice
+    vertices = 2 * (lattice.nx + 1) * (lattice.ny + 1)
+    mass = lattice.mass / vertices * lattice.residual_mass * 0.25
+    k_sum = 4 * (lattice.Kstructure + lattice.Kshear + lattice.Kflex)
+    bound = 0.9 * 2.0 / math.sqrt(2.0 * k_sum / mass)
+    damping = lattice.Cdamping / vertices
+    if config.integrator.scheme == "explicit" and damping > 0:
+        bound = min(bound, 0.9 * 2.0 * mass / damping)
+    return bound
 
 
 class Experiment(Strict):
@@ -179,6 +307,9 @@ class Experiment(Strict):
     sheet: Sheet
     ignition: Ignition
     spread: Spread = Field(default_factory=Spread)
+    lattice: Lattice | None = Field(None, description="deforming lattice; a flat sheet if unset")
+    integrator: Integrator = Field(default_factory=Integrator)
+    environment: Environment = Field(default_factory=Environment)
     recording: Recording = Field(default_factory=Recording)
 
     @model_validator(mode="after")
@@ -208,7 +339,32 @@ class Experiment(Strict):
                 f"sheet.cells = {self.sheet.cells} needs about {needed / 2**30:.1f} GiB, "
                 f"more than the {MEMORY_LIMIT_BYTES / 2**30:.0f} GiB limit"
             )
+        if self.lattice is not None:
+            self._check_lattice(self.lattice)
         return self
+
+    def _check_lattice(self, lattice: Lattice) -> None:
+        cells = self.sheet.cells
+        if lattice.nx > cells or lattice.ny > cells:
+            raise ValueError(
+                f"lattice.nx = {lattice.nx}, lattice.ny = {lattice.ny}: the lattice may not be "
+                f"finer than the cells (at most sheet.cells = {cells} per side)")
+        if lattice.basis == "bernstein" and max(lattice.nx, lattice.ny) > 32:
+            raise ValueError("lattice.basis = bernstein: degree above 32 is not supported "
+                             "(its weights underflow); use nx, ny <= 32 or trilinear")
+        bound = stable_step_bound(self)
+        scheme = self.integrator.scheme
+        if scheme == "explicit" and self.dt > bound:
+            raise ValueError(
+                f"integrator.scheme = explicit is unstable at dt = {self.dt} s for these springs "
+                f"and masses (bound {bound:.3g} s); use symplectic or projective, or a smaller dt")
+        if scheme == "symplectic" and self.integrator.substeps is None:
+            needed = math.ceil(self.dt / bound)
+            if needed > self.integrator.max_substeps:
+                raise ValueError(
+                    f"integrator: these springs need {needed} symplectic substeps per step, "
+                    f"more than integrator.max_substeps = {self.integrator.max_substeps}; "
+                    "use scheme = projective or a smaller dt")
 
     @property
     def total_steps(self) -> int:

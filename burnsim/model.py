@@ -13,6 +13,7 @@ import numpy as np
 from burnsim import ignition, spread
 from burnsim.config import Experiment
 from burnsim.grid import Grid
+from burnsim.lattice import LatticeModel, build_lattice
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,7 @@ class Model:
         point_source: (x, y) [m] of the only ignition when it is a single point at
             t = 0, else None (the front radius is defined only then).
         frame_rate: recorded frames per simulated second [1/s].
+        lattice: the deforming lattice, or None for a sheet that stays flat.
     """
 
     grid: Grid
@@ -49,6 +51,7 @@ class Model:
     sources: tuple[ignition.Source, ...]
     point_source: tuple[float, float] | None
     frame_rate: float
+    lattice: LatticeModel | None
 
 
 def _sources(config: Experiment, grid: Grid) -> list[ignition.Source]:
@@ -87,4 +90,5 @@ def build_model(config: Experiment, rng: np.random.Generator) -> Model:
         sources=tuple(_sources(config, grid)),
         point_source=(points[0].x, points[0].y) if single else None,
         frame_rate=config.recording.frame_rate,
+        lattice=None if config.lattice is None else build_lattice(config, grid),
     )

@@ -8,7 +8,50 @@ import numpy as np
 
 from burnsim import spread
 from burnsim.cells import Cells
+from burnsim.integrators import ProjectiveSolver
+from burnsim.lattice import LatticeModel
 from burnsim.model import Model
+
+
+@dataclass
+class LatticeState:
+    """The evolving lattice (V vertices, S springs, C couples).
+
+    Attributes:
+        positions: (V, 3) float64 [m].
+        velocities: (V, 3) float64 [m/s].
+        rest_length: (S,) float64 [m], changed by plastic flow.
+        mass: (V,) float64 [kg], falling as the material burns away.
+        spring_weight: (S,) float64 in [0, 1], stiffness share left.
+        ignited_per_area: (C,) float64 cells of each area that caught fire.
+        burnt_per_area: (C,) float64 cells of each area burnt out.
+        heat: (V,) float64 heat received in the last step, eq. (2).
+        pyrolysis: (V,) float64 pyrolysis received in the last step, eq. (3).
+        rotation: (C,) float64 [rad] D of the last step, eq. (6).
+        solver: the projective solver (its factorisation), when that scheme is used.
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    rest_length: np.ndarray
+    mass: np.ndarray
+    spring_weight: np.ndarray
+    ignited_per_area: np.ndarray
+    burnt_per_area: np.ndarray
+    heat: np.ndarray
+    pyrolysis: np.ndarray
+    rotation: np.ndarray
+    solver: ProjectiveSolver | None
+
+    @classmethod
+    def at_rest(cls, lattice: LatticeModel) -> LatticeState:
+        count, couples = len(lattice.rest), lattice.couples
+        solver = (ProjectiveSolver(lattice.springs, count)
+                  if lattice.physics.scheme == "projective" else None)
+        return cls(lattice.rest.copy(), np.zeros((count, 3)), lattice.rest_length.copy(),
+                   lattice.vertex_mass.copy(), np.ones(len(lattice.springs)),
+                   np.zeros(couples), np.zeros(couples), np.zeros(count), np.zeros(count),
+                   np.zeros(couples), solver)
 
 
 @dataclass
@@ -23,6 +66,7 @@ class State:
         centres: (P, 3) float64 [m] current cell centres, padded flat.
         slowness: (P,) float64 [s/m] current 1 / V per cell (eq. 1), inf on the border.
         next_source: index into ``model.sources`` of the next source to start.
+        lattice: the lattice's evolving part, or None for a flat sheet.
     """
 
     step: int
@@ -32,6 +76,7 @@ class State:
     centres: np.ndarray
     slowness: np.ndarray
     next_source: int = 0
+    lattice: LatticeState | None = None
 
 
 def initial_state(model: Model) -> State:
@@ -46,4 +91,5 @@ def initial_state(model: Model) -> State:
         cells=Cells.unburnt(grid),
         centres=grid.pad(model.rest_centres, 0.0),
         slowness=grid.pad(spread.slowness_of(speed), np.inf),
+        lattice=None if model.lattice is None else LatticeState.at_rest(model.lattice),
     )

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from burnsim import cells, ignition, spread
+import numpy as np
+
+from burnsim import cells, ignition, sheet, spread
+from burnsim.errors import NonFiniteStateError
 from burnsim.model import Model
 from burnsim.state import State
 
@@ -17,12 +20,34 @@ def start_sources(model: Model, state: State, until: float) -> None:
         state.next_source += 1
 
 
+def check_finite(model: Model, state: State) -> None:
+    """Stop with where and when, if the lattice went non-finite."""
+    ls = state.lattice
+    if ls is None:
+        return
+    for name, values in (("lattice positions", ls.positions),
+                         ("lattice velocities", ls.velocities)):
+        bad = ~np.isfinite(values).all(axis=1)
+        if bad.any():
+            vertex = int(np.flatnonzero(bad)[0])
+            per_layer = (model.lattice.nx + 1) * (model.lattice.ny + 1)
+            layer, couple = divmod(vertex, per_layer)
+            j, i = divmod(couple, model.lattice.nx + 1)
+            raise NonFiniteStateError(
+                name, state.step, state.time,
+                f"first at vertex (i={i}, j={j}) of the {('bottom', 'top')[layer]} layer "
+                f"({int(bad.sum())} vertices); try a smaller dt or a stable integrator")
+
+
 def step(model: Model, state: State) -> None:
     """Advance ``state`` by one time step ``model.dt``."""
     until = (state.step + 1) * model.dt  # not accumulated: no drift over many steps
     start_sources(model, state, until)
     ignited = spread.advance(state.front, model.kernel, state.centres, state.slowness, until)
     cells.ignite(state.cells, ignited)
-    cells.burn_out(state.cells, state.front.arrival, model.burn_duration, until)
+    burnt = cells.burn_out(state.cells, state.front.arrival, model.burn_duration, until)
     state.step += 1
     state.time = until
+    if model.lattice is not None:
+        sheet.deform(model, state, ignited, burnt, model.dt)
+        check_finite(model, state)

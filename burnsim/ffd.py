@@ -1,0 +1,58 @@
+"""Free-form deformation of the sheet by the control lattice (paper §4.1, Fig. 3).
+
+The sheet lies in its mid-plane, half-way between the lattice's bottom and top
+layers, so a sheet point at rest coordinates ``(x, y)`` is
+
+    p(x, y) = sum_ij Bx_i(x) By_j(y) (Q_top_ij + Q_bottom_ij) / 2,
+
+a pair of small weight matrices per evaluation (``By @ Q_mid @ Bx.T`` per
+coordinate), never a per-vertex loop. Both bases reproduce linear functions,
+so the lattice at rest gives back the sheet exactly (to round-off) and an
+affine lattice gives the affine sheet.
+
+- ``trilinear`` (default): hat functions of the lattice spacing; a control
+  vertex moves only the sheet within one lattice cell of it (local, as the
+  paper's "each control vertex is in charge of one area").
+- ``bernstein``: Sederberg-Parry Bernstein polynomials of degree ``nx``,
+  ``ny`` (global: one vertex moves the whole sheet, a little).
+"""
+
+from __future__ import annotations
+
+from math import comb
+
+import numpy as np
+
+
+def trilinear_basis(fraction: np.ndarray, cells: int) -> np.ndarray:
+    """Hat-function weights ``(K, cells + 1)`` of points at ``fraction`` in [0, 1] (K,)."""
+    u = np.clip(np.asarray(fraction, dtype=float), 0.0, 1.0) * cells
+    nodes = np.arange(cells + 1)
+    return np.clip(1.0 - np.abs(u[:, None] - nodes[None, :]), 0.0, None)
+
+
+def bernstein_basis(fraction: np.ndarray, degree: int) -> np.ndarray:
+    """Bernstein weights ``(K, degree + 1)``: ``C(n, i) u^i (1 - u)^(n - i)``."""
+    u = np.clip(np.asarray(fraction, dtype=float), 0.0, 1.0)[:, None]
+    i = np.arange(degree + 1)[None, :]
+    binomial = np.array([comb(degree, k) for k in range(degree + 1)], dtype=float)[None, :]
+    return binomial * u**i * (1.0 - u) ** (degree - i)
+
+
+def basis(kind: str, fraction: np.ndarray, cells: int) -> np.ndarray:
+    """Weights of ``kind`` ('trilinear' or 'bernstein') at ``fraction`` (K,) of the side."""
+    if kind == "trilinear":
+        return trilinear_basis(fraction, cells)
+    if kind == "bernstein":
+        return bernstein_basis(fraction, cells)
+    raise ValueError(f"unknown FFD basis {kind!r}")
+
+
+def deform(weights_x: np.ndarray, weights_y: np.ndarray, lattice: np.ndarray) -> np.ndarray:
+    """Sheet points ``(Ky, Kx, 3)`` [m] from the lattice ``(2, ny + 1, nx + 1, 3)`` [m].
+
+    ``weights_x`` (Kx, nx + 1) and ``weights_y`` (Ky, ny + 1) are basis values at
+    the points' rest coordinates; the mid-plane of the two layers is deformed.
+    """
+    mid = 0.5 * (lattice[0] + lattice[1])
+    return np.einsum("aj,jic,bi->abc", weights_y, mid, weights_x, optimize=True)

@@ -1,0 +1,162 @@
+"""Time integration of the lattice (eqs. 13-15 and the stable schemes of DESIGN.md).
+
+- ``explicit``: the paper's eqs. (13)-(15), ``v = v0 + a dt``,
+  ``x = x0 + v dt + a dt^2 / 2``, damping explicit; stable only for
+  ``dt < 2 / omega_max`` and ``dt < 2 m / c`` (kept for comparison).
+- ``symplectic``: semi-implicit Euler with implicit damping
+  ``v = (v + h F / m) / (1 + h c / m)``, ``x += h v``, in substeps ``h``
+  chosen from the stiffness bound (``h < 2 / sqrt(2 sum(k) / m)`` per node).
+- ``projective``: projective dynamics (local: each spring's nearest length-l0
+  pose; global: one prefactored sparse solve of ``(M / h^2 + L_k) x = rhs``),
+  implicit damping afterwards; the factor is rebuilt only when stiffness or
+  masses drift by more than 10% from those it was built with.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import splu
+
+from burnsim.forces import (
+    damping_force,
+    ground_contact,
+    hold_couples,
+    limit_stretch,
+    spring_forces,
+)
+
+SAFETY = 0.9
+REFACTOR_DRIFT = 0.1
+
+
+@dataclass
+class Dynamics:
+    """What the integrators need besides positions and velocities.
+
+    Attributes:
+        mass: (V,) float64 [kg].
+        inverse_mass: (V,) float64 [1/kg], 0 for pinned vertices.
+        damping: (V,) float64 [kg/s] of eq. (12).
+        springs: (S, 2) int64.
+        rest_length: (S,) float64 [m].
+        stiffness: (S,) float64 [N/m], weakened where material burnt away.
+        couples: lattice shape ``(ny + 1, nx + 1)`` for the couple constraint.
+        thickness: distance between the layers [m].
+        ground: height of the ground plane [m] or None.
+        stretch_limit: Provot's largest strain, or None.
+    """
+
+    mass: np.ndarray
+    inverse_mass: np.ndarray
+    damping: np.ndarray
+    springs: np.ndarray
+    rest_length: np.ndarray
+    stiffness: np.ndarray
+    couples: tuple[int, int]
+    thickness: float
+    ground: float | None = None
+    stretch_limit: float | None = None
+
+
+def stiffness_per_vertex(dyn: Dynamics) -> np.ndarray:
+    """Sum of the stiffness of each vertex's springs (V,) [N/m]."""
+    count = len(dyn.mass)
+    return (np.bincount(dyn.springs[:, 0], weights=dyn.stiffness, minlength=count)
+            + np.bincount(dyn.springs[:, 1], weights=dyn.stiffness, minlength=count))
+
+
+def auto_substeps(dyn: Dynamics, dt: float, most: int) -> int:
+    """Substeps that keep ``h < SAFETY * 2 / sqrt(2 sum(k) / m)`` at every free vertex."""
+    free = dyn.inverse_mass > 0
+    if not free.any():
+        return 1
+    omega = np.sqrt(2.0 * stiffness_per_vertex(dyn)[free] * dyn.inverse_mass[free]).max()
+    return int(min(most, max(1, math.ceil(dt * omega / (2.0 * SAFETY)))))
+
+
+def _constrain(x, v, dyn, x_before, h):
+    """Position constraints after an update; velocities follow the corrections."""
+    if dyn.stretch_limit is not None:
+        limit_stretch(x, dyn.springs, dyn.rest_length, dyn.stretch_limit, dyn.inverse_mass)
+    hold_couples(x, dyn.couples, dyn.thickness, dyn.inverse_mass == 0)
+    ground_contact(x, dyn.ground)
+    v[:] = (x - x_before) / h
+
+
+def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
+    """Eqs. (13)-(15), in place: the paper's explicit update (unstable past its bound)."""
+    force = external + spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
+    acceleration = (force + damping_force(v, dyn.damping)) * dyn.inverse_mass[:, None]
+    x_before = x.copy()
+    v += acceleration * dt
+    x += v * dt + 0.5 * acceleration * dt**2
+    _constrain(x, v, dyn, x_before, dt)
+
+
+def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> None:
+    """Semi-implicit Euler with implicit damping in ``substeps`` equal substeps, in place."""
+    h = dt / substeps
+    inverse = dyn.inverse_mass[:, None]
+    for _ in range(substeps):
+        force = external + spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
+        x_before = x.copy()
+        v += h * force * inverse
+        v /= 1.0 + h * dyn.damping[:, None] * inverse
+        x += h * v
+        _constrain(x, v, dyn, x_before, h)
+
+
+class ProjectiveSolver:
+    """Projective dynamics for springs, with a prefactored global matrix."""
+
+    def __init__(self, springs: np.ndarray, count: int):
+        s = len(springs)
+        rows = np.repeat(np.arange(s), 2)
+        self.incidence = sparse.csr_matrix(
+            (np.tile([1.0, -1.0], s), (rows, springs.ravel())), shape=(s, count))
+        self.count = count
+        self.factored_for: tuple[np.ndarray, np.ndarray, float] | None = None
+
+    def _factor(self, dyn: Dynamics, dt: float) -> None:
+        free = dyn.inverse_mass > 0
+        laplacian = (self.incidence.T @ sparse.diags(dyn.stiffness) @ self.incidence).tocsr()
+        system = (sparse.diags(dyn.mass / dt**2) + laplacian).tocsc()
+        self.free = np.flatnonzero(free)
+        self.fixed = np.flatnonzero(~free)
+        self.lu = splu(system[self.free][:, self.free].tocsc())
+        self.coupling = system[self.free][:, self.fixed]
+        self.factored_for = (dyn.stiffness.copy(), dyn.mass.copy(), dt)
+
+    def _stale(self, dyn: Dynamics, dt: float) -> bool:
+        if self.factored_for is None:
+            return True
+        k, m, h = self.factored_for
+        drift_k = np.max(np.abs(dyn.stiffness - k) / np.maximum(k, 1e-300), initial=0.0)
+        drift_m = np.max(np.abs(dyn.mass - m) / m)
+        return h != dt or drift_k > REFACTOR_DRIFT or drift_m > REFACTOR_DRIFT
+
+    def step(self, x, v, external, dyn: Dynamics, dt: float, iterations: int) -> None:
+        """One step of ``iterations`` local/global passes, in place."""
+        if self._stale(dyn, dt):
+            self._factor(dyn, dt)
+        stiffness, mass, _ = self.factored_for
+        inertia = x + dt * v + dt**2 * external / mass[:, None]
+        inertia[self.fixed] = x[self.fixed]
+        x_before = x.copy()
+        target = inertia.copy()
+        momentum = mass[:, None] * inertia / dt**2
+        for _ in range(iterations):
+            delta = self.incidence @ target
+            length = np.linalg.norm(delta, axis=1, keepdims=True)
+            pose = dyn.rest_length[:, None] * delta / np.maximum(length, 1e-300)
+            rhs = momentum + self.incidence.T @ (stiffness[:, None] * pose)
+            rhs_free = rhs[self.free] - self.coupling @ x_before[self.fixed]
+            target[self.free] = self.lu.solve(rhs_free)
+        v[:] = (target - x_before) / dt
+        v /= 1.0 + dt * (dyn.damping * dyn.inverse_mass)[:, None]
+        x[:] = target
+        _constrain(x, v, dyn, x_before, dt)

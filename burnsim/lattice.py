@@ -1,0 +1,211 @@
+"""The control lattice at rest: vertices, couples, springs, masses, pins (what never changes).
+
+Vertices are stored flat, ``v = layer * (ny + 1) * (nx + 1) + j * (nx + 1) + i``,
+layer 0 the bottom face (z = -thickness / 2) and layer 1 the top (z = +thickness
+/ 2); a *couple* is the pair ``(i, j)`` of both layers. Each couple is in charge
+of the cells nearest to it (its area); its mass is their share of the sheet's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from burnsim import ffd
+from burnsim.config import Experiment
+from burnsim.grid import Grid
+
+STRUCTURAL, SHEAR, FLEXION = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Physics:
+    """Scalar constants of the deforming sheet (units as in :class:`burnsim.config.Lattice`).
+
+    Attributes:
+        alpha, beta: eq. (6) coefficients.
+        Ct, dmin: eq. (2); ``dmin`` also guards eq. (3) [m].
+        Cp: eq. (3).
+        damping_rate: ``Cdamping / mass`` [1/s]; a vertex of mass m has ``c = m * rate``.
+        thickness: between the layers [m].
+        flame_height [m], flame_temperature [K]: heat source of a burning cell.
+        buoyancy: upward force per heat rate.
+        plasticity [1/s], residual_mass [1], weakening_time [s]: burning material.
+        stretch_limit: Provot's largest strain or None.
+        crumple_time: tau of the crumple force [s], or None for the step dt (the paper's).
+        gravity: (3,) [m/s^2]; ground: plane height [m] or None.
+        wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s], drag.
+        scheme, substeps, max_substeps, iterations: the integrator.
+    """
+
+    alpha: float
+    beta: float
+    Ct: float
+    dmin: float
+    Cp: float
+    damping_rate: float
+    thickness: float
+    flame_height: float
+    flame_temperature: float
+    buoyancy: float
+    plasticity: float
+    residual_mass: float
+    weakening_time: float
+    stretch_limit: float | None
+    crumple_time: float | None
+    gravity: np.ndarray
+    ground: float | None
+    wind: np.ndarray | None
+    gust_amplitude: float
+    gust_period: float
+    drag: float
+    scheme: str
+    substeps: int | None
+    max_substeps: int
+    iterations: int
+
+    @classmethod
+    def of(cls, config: Experiment) -> Physics:
+        spec, env, integ = config.lattice, config.environment, config.integrator
+        wind = env.wind
+        return cls(
+            alpha=spec.alpha, beta=spec.beta, Ct=spec.Ct, dmin=spec.dmin, Cp=spec.Cp,
+            damping_rate=spec.Cdamping / spec.mass, thickness=spec.thickness,
+            flame_height=spec.flame_height, flame_temperature=spec.flame_temperature,
+            buoyancy=spec.buoyancy, plasticity=spec.plasticity,
+            residual_mass=spec.residual_mass, weakening_time=spec.weakening_time,
+            stretch_limit=spec.stretch_limit, crumple_time=spec.crumple_time,
+            gravity=np.array(env.gravity, dtype=float),
+            ground=env.ground, wind=None if wind is None else np.array(wind.velocity, float),
+            gust_amplitude=0.0 if wind is None else wind.gust_amplitude,
+            gust_period=1.0 if wind is None else wind.gust_period,
+            drag=0.0 if wind is None else wind.drag,
+            scheme=integ.scheme, substeps=integ.substeps, max_substeps=integ.max_substeps,
+            iterations=integ.iterations,
+        )
+
+
+@dataclass(frozen=True)
+class LatticeModel:
+    """Static lattice data.
+
+    Attributes:
+        nx, ny: lattice cells per side.
+        rest: (V, 3) float64 [m] rest positions, V = 2 (nx + 1)(ny + 1).
+        springs: (S, 2) int64 vertex pairs.
+        rest_length: (S,) float64 [m] initial rest lengths.
+        stiffness: (S,) float64 [N/m].
+        kind: (S,) int8 STRUCTURAL / SHEAR / FLEXION.
+        corner: (S,) bool, springs with both ends in a corner quarter-square of side L/4.
+        vertex_mass: (V,) float64 [kg] at the start.
+        vertex_area: (V,) float64 [m^2] of sheet each vertex stands for (per face).
+        pinned: (V,) bool, held in place.
+        area_of_cell: (P,) int64, couple index of each padded cell (-1 on the border).
+        cells_per_area: (C,) float64 cells in each couple's area, C = (nx + 1)(ny + 1).
+        centre_weights: (x, y) basis matrices ``(N, n + 1)`` at the cell centres.
+        corner_weights: (x, y) basis matrices ``(N + 1, n + 1)`` at the cell corners.
+        basis: FFD basis name.
+        physics: the scalar constants.
+    """
+
+    nx: int
+    ny: int
+    rest: np.ndarray
+    springs: np.ndarray
+    rest_length: np.ndarray
+    stiffness: np.ndarray
+    kind: np.ndarray
+    corner: np.ndarray
+    vertex_mass: np.ndarray
+    vertex_area: np.ndarray
+    pinned: np.ndarray
+    area_of_cell: np.ndarray
+    cells_per_area: np.ndarray
+    centre_weights: tuple[np.ndarray, np.ndarray]
+    corner_weights: tuple[np.ndarray, np.ndarray]
+    basis: str
+    physics: Physics
+
+    @property
+    def couples(self) -> int:
+        return (self.nx + 1) * (self.ny + 1)
+
+    def grid_shape(self) -> tuple[int, int, int, int]:
+        """Shape ``(2, ny + 1, nx + 1, 3)`` of the lattice positions as a grid."""
+        return (2, self.ny + 1, self.nx + 1, 3)
+
+
+def _pairs(index: np.ndarray, di: int, dj: int) -> np.ndarray:
+    """Vertex pairs ``(v(i, j), v(i + di, j + dj))`` inside one layer grid ``index``."""
+    ny1, nx1 = index.shape
+    j0, j1 = max(0, -dj), ny1 - max(0, dj)
+    i0, i1 = max(0, -di), nx1 - max(0, di)
+    a = index[j0:j1, i0:i1]
+    b = index[j0 + dj:j1 + dj, i0 + di:i1 + di]
+    return np.stack([a.ravel(), b.ravel()], axis=1)
+
+
+def _spring_lists(nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
+    """All springs and their kinds: in each layer structural, shear and flexion (two apart).
+
+    The layers are held apart by the couple constraint of the integrators, not by
+    springs: a couple always stands across the mid-surface, ``thickness`` long.
+    """
+    per_layer = (nx + 1) * (ny + 1)
+    grid = np.arange(per_layer).reshape(ny + 1, nx + 1)
+    pairs, kinds = [], []
+    for layer in (0, 1):
+        index = grid + layer * per_layer
+        for kind, steps in ((STRUCTURAL, [(1, 0), (0, 1)]), (SHEAR, [(1, 1), (1, -1)]),
+                            (FLEXION, [(2, 0), (0, 2)])):
+            for di, dj in steps:
+                found = _pairs(index, di, dj)
+                pairs.append(found)
+                kinds.append(np.full(len(found), kind))
+    return np.concatenate(pairs).astype(np.int64), np.concatenate(kinds).astype(np.int8)
+
+
+def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
+    """The lattice of ``config.lattice`` over the sheet of ``grid``."""
+    spec = config.lattice
+    side = config.sheet.side
+    nx, ny = spec.nx, spec.ny
+    xs = np.linspace(0.0, side, nx + 1)
+    ys = np.linspace(0.0, side, ny + 1)
+    yy, xx = np.meshgrid(ys, xs, indexing="ij")
+    half = 0.5 * spec.thickness
+    rest = np.stack([np.stack([xx, yy, np.full_like(xx, z)], axis=-1) for z in (-half, half)])
+    rest = rest.reshape(-1, 3)
+    springs, kind = _spring_lists(nx, ny)
+    rest_length = np.linalg.norm(rest[springs[:, 0]] - rest[springs[:, 1]], axis=1)
+    k_of_kind = np.array([spec.Kstructure, spec.Kshear, spec.Kflex])
+    # Cells belong to their nearest couple; each couple's mass is its cells' share.
+    centre = (np.arange(grid.rows) + 0.5) * grid.spacing
+    col = np.rint(centre / side * nx).astype(np.int64)
+    row = np.rint(centre / side * ny).astype(np.int64)
+    area = row[:, None] * (nx + 1) + col[None, :]
+    cells_per_area = np.bincount(area.ravel(), minlength=(nx + 1) * (ny + 1)).astype(float)
+    couple_mass = spec.mass * cells_per_area / grid.size
+    vertex_mass = np.tile(0.5 * couple_mass, 2)
+    vertex_area = np.tile(side * side * cells_per_area / grid.size, 2)
+    pinned = np.zeros((2, ny + 1, nx + 1), bool)
+    for edge in config.environment.pinned_edges:
+        {"bottom": pinned[:, 0, :], "top": pinned[:, -1, :],
+         "left": pinned[:, :, 0], "right": pinned[:, :, -1]}[edge][...] = True
+    quarter = side / 4
+    near_corner = ((np.minimum(rest[:, 0], side - rest[:, 0]) <= quarter + 1e-12)
+                   & (np.minimum(rest[:, 1], side - rest[:, 1]) <= quarter + 1e-12))
+    corners = np.arange(grid.rows + 1) * grid.spacing / side
+    centres = centre / side
+    return LatticeModel(
+        nx=nx, ny=ny, rest=rest, springs=springs, rest_length=rest_length,
+        stiffness=k_of_kind[kind], kind=kind,
+        corner=near_corner[springs[:, 0]] & near_corner[springs[:, 1]],
+        vertex_mass=vertex_mass, vertex_area=vertex_area, pinned=pinned.ravel(),
+        area_of_cell=grid.pad(area, -1), cells_per_area=cells_per_area,
+        centre_weights=(ffd.basis(spec.basis, centres, nx), ffd.basis(spec.basis, centres, ny)),
+        corner_weights=(ffd.basis(spec.basis, corners, nx), ffd.basis(spec.basis, corners, ny)),
+        basis=spec.basis,
+        physics=Physics.of(config),
+    )

@@ -1,0 +1,49 @@
+"""Burnt cells take their mass and their springs with them, gradually (DESIGN.md §1).
+
+Each couple's area keeps count of its cells that caught fire and that burnt
+out. Its material share ``r = 1 - burnt / cells`` sets targets: vertex mass
+``m0 (residual + (1 - residual) r)`` and spring weight ``min(r_i, r_j)`` (a
+spring of burnt material fades out). Masses and weights move toward their
+targets over ``weakening_time`` (first-order lag), never in a jump.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def count_in_areas(counts: np.ndarray, area_of_cell: np.ndarray, cells: np.ndarray) -> None:
+    """Add the padded ``cells`` (K,) to the per-area ``counts`` (C,) in place."""
+    if cells.size:
+        counts += np.bincount(area_of_cell[cells], minlength=counts.size)
+
+
+def material_share(burnt_per_area: np.ndarray, cells_per_area: np.ndarray) -> np.ndarray:
+    """Share of each area's material left, per vertex (2 C,) [1]."""
+    share = 1.0 - burnt_per_area / np.maximum(cells_per_area, 1.0)
+    return np.tile(share, 2)
+
+
+def ramp(value: np.ndarray, target: np.ndarray, dt: float, time_constant: float) -> None:
+    """Move ``value`` toward ``target`` by ``1 - exp(-dt / time_constant)`` of the gap, in place."""
+    value += (target - value) * (1.0 - np.exp(-dt / time_constant))
+
+
+def target_mass(base_mass: np.ndarray, share: np.ndarray, residual: float) -> np.ndarray:
+    """Vertex masses (V,) [kg] once the burnt material is gone."""
+    return base_mass * (residual + (1.0 - residual) * share)
+
+
+def target_weight(share: np.ndarray, springs: np.ndarray) -> np.ndarray:
+    """Spring weights (S,) in [0, 1]: the material left at its weaker end."""
+    return np.minimum(share[springs[:, 0]], share[springs[:, 1]])
+
+
+def relax_rest_lengths(rest_length: np.ndarray, length: np.ndarray, plastic: np.ndarray,
+                       rate: float, dt: float) -> None:
+    """Plastic flow: rest lengths move toward the current lengths at ``rate * plastic`` [1/s].
+
+    ``plastic`` (S,) in [0, 1] is the share of the spring's areas that caught
+    fire, so charred paper keeps its curl while fresh paper stays elastic.
+    """
+    rest_length += (length - rest_length) * (1.0 - np.exp(-rate * plastic * dt))

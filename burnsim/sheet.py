@@ -1,0 +1,144 @@
+"""The deforming sheet's part of a step: heat, pyrolysis, D, forces, integration, FFD.
+
+Each function does one process of DESIGN.md §1 on the model and state;
+:func:`deform` calls them in the order of the data flow of DESIGN.md §3.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from burnsim import deformation, ffd, forces, heat, materials, spread
+from burnsim.integrators import Dynamics, auto_substeps, explicit_step, symplectic_step
+from burnsim.lattice import LatticeModel
+from burnsim.model import Model
+from burnsim.state import LatticeState, State
+
+
+def burning_geometry(model: Model, state: State) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (K, 3) [m] and unit normals (K, 3) of the burning cells."""
+    grid = model.grid
+    burning = state.cells.burning
+    centres_2d = grid.unpad(state.centres)
+    normals = spread.cell_normals(centres_2d).reshape(-1, 3)
+    rows, cols = grid.from_padded_index(burning)
+    return state.centres[burning], normals[rows * grid.cols + cols]
+
+
+def receive_heat_and_pyrolysis(model: Model, state: State, dt: float) -> None:
+    """Eqs. (2) and (3): what each vertex receives from the burning cells this step.
+
+    Without particles a burning cell heats as a point ``flame_height`` above its
+    top face; pyrolysis comes from the cell's top face (where it burns).
+    """
+    lattice, ls = model.lattice, state.lattice
+    physics = lattice.physics
+    centres, normals = burning_geometry(model, state)
+    top_face = heat.flame_points(centres, normals, 0.5 * physics.thickness)
+    flames = heat.flame_points(top_face, normals, physics.flame_height)
+    temperature = np.full(len(flames), physics.flame_temperature)
+    ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct, physics.dmin, dt)
+    ls.pyrolysis = heat.pyrolysis_received(top_face, ls.positions, physics.Cp, physics.dmin, dt)
+
+
+def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float) -> np.ndarray:
+    """Gravity, buoyancy and wind (eq. 11 without damping, which the integrators treat)."""
+    physics = lattice.physics
+    total = forces.gravity_force(ls.mass, physics.gravity)
+    if physics.buoyancy > 0:
+        total += forces.buoyancy_force(ls.heat / dt, physics.buoyancy, physics.gravity)
+    if physics.wind is not None:
+        gust = 1.0 + physics.gust_amplitude * math.sin(2 * math.pi * time / physics.gust_period)
+        total += forces.wind_force(ls.positions, ls.velocities, lattice.vertex_area,
+                                   physics.wind * gust, physics.drag)
+    return total
+
+
+def crumple(lattice: LatticeModel, ls: LatticeState, dt: float) -> np.ndarray:
+    """Eqs. (4)-(8): D per couple and the crumple force it gives, (V, 3) [N]."""
+    physics = lattice.physics
+    ls.rotation = deformation.couple_deformation(ls.heat, ls.pyrolysis, physics.alpha,
+                                                 physics.beta, dt)
+    if not ls.rotation.any():
+        return np.zeros_like(ls.positions)
+    shape = (lattice.ny + 1, lattice.nx + 1)
+    share = (ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0)).reshape(shape)
+    grid_shape = lattice.grid_shape()
+    force = deformation.crumple_forces(
+        ls.positions.reshape(grid_shape), ls.rotation.reshape(shape),
+        deformation.axis_along_y(share), ls.mass.reshape(grid_shape[:3]), dt,
+        physics.crumple_time or dt)
+    return force.reshape(-1, 3)
+
+
+def lose_material(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
+    """Masses and spring weights follow the material left (ramped, never a jump)."""
+    physics = lattice.physics
+    share = materials.material_share(ls.burnt_per_area, lattice.cells_per_area)
+    materials.ramp(ls.mass, materials.target_mass(lattice.vertex_mass, share,
+                                                  physics.residual_mass),
+                   dt, physics.weakening_time)
+    materials.ramp(ls.spring_weight, materials.target_weight(share, lattice.springs),
+                   dt, physics.weakening_time)
+
+
+def dynamics(lattice: LatticeModel, ls: LatticeState) -> Dynamics:
+    """The integrators' view of the lattice now."""
+    physics = lattice.physics
+    inverse = np.where(lattice.pinned, 0.0, 1.0 / ls.mass)
+    return Dynamics(mass=ls.mass, inverse_mass=inverse, damping=physics.damping_rate * ls.mass,
+                    springs=lattice.springs, rest_length=ls.rest_length,
+                    stiffness=lattice.stiffness * ls.spring_weight,
+                    couples=(lattice.ny + 1, lattice.nx + 1), thickness=physics.thickness,
+                    ground=physics.ground,
+                    stretch_limit=physics.stretch_limit)
+
+
+def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt: float) -> None:
+    """Advance positions and velocities by ``dt`` with the configured scheme."""
+    physics = lattice.physics
+    dyn = dynamics(lattice, ls)
+    if physics.scheme == "explicit":
+        explicit_step(ls.positions, ls.velocities, external, dyn, dt)
+    elif physics.scheme == "projective":
+        ls.solver.step(ls.positions, ls.velocities, external, dyn, dt, physics.iterations)
+    else:
+        substeps = physics.substeps or auto_substeps(dyn, dt, physics.max_substeps)
+        symplectic_step(ls.positions, ls.velocities, external, dyn, dt, substeps)
+
+
+def keep_curls(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
+    """Plastic flow of the springs in areas that caught fire."""
+    share = np.tile(ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0), 2)
+    plastic = np.maximum(share[lattice.springs[:, 0]], share[lattice.springs[:, 1]])
+    length = np.linalg.norm(ls.positions[lattice.springs[:, 1]]
+                            - ls.positions[lattice.springs[:, 0]], axis=1)
+    materials.relax_rest_lengths(ls.rest_length, length, plastic,
+                                 lattice.physics.plasticity, dt)
+
+
+def embed_sheet(model: Model, state: State) -> None:
+    """FFD: cell centres from the lattice, then eq. (1)'s speed from their slopes."""
+    lattice = model.lattice
+    centres = ffd.deform(*lattice.centre_weights, state.lattice.positions.reshape(
+        lattice.grid_shape()))
+    model.grid.unpad(state.centres)[...] = centres
+    grad2 = spread.slope_squared(spread.cell_normals(centres), model.rest_normals)
+    speed = spread.spread_speed(model.base_speed, model.Cv, grad2)
+    model.grid.unpad(state.slowness)[...] = spread.slowness_of(speed)
+
+
+def deform(model: Model, state: State, ignited: np.ndarray, burnt: np.ndarray,
+           dt: float) -> None:
+    """The lattice's part of one step, after the fire has moved."""
+    lattice, ls = model.lattice, state.lattice
+    materials.count_in_areas(ls.ignited_per_area, lattice.area_of_cell, ignited)
+    materials.count_in_areas(ls.burnt_per_area, lattice.area_of_cell, burnt)
+    receive_heat_and_pyrolysis(model, state, dt)
+    external = crumple(lattice, ls, dt) + outer_forces(lattice, ls, state.time, dt)
+    lose_material(lattice, ls, dt)
+    integrate(lattice, ls, external, dt)
+    keep_curls(lattice, ls, dt)
+    embed_sheet(model, state)
