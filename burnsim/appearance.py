@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from burnsim import ffd
 from burnsim.cells import BURNT
 from burnsim.model import Model
 from burnsim.state import State
@@ -50,6 +51,7 @@ class DisplayMesh:
             rows ``2 (r D + c)`` and ``2 (r D + c) + 1``.
         corner_cells: four (D + 1)^2 int64 arrays, the padded indices of the cells
             around each vertex (clamped at the edges).
+        weights: FFD basis matrices (x, y) at the vertices, None for a flat sheet.
     """
 
     factor: int
@@ -57,6 +59,7 @@ class DisplayMesh:
     corners: np.ndarray
     triangles: np.ndarray
     corner_cells: tuple[np.ndarray, ...]
+    weights: tuple[np.ndarray, np.ndarray] | None
 
     @classmethod
     def build(cls, model: Model, mesh_cells: int) -> DisplayMesh:
@@ -77,7 +80,13 @@ class DisplayMesh:
             grid.to_padded_index(np.clip(tick + dr, 0, n - 1)[:, None],
                                  np.clip(tick + dc, 0, n - 1)[None, :]).ravel()
             for dr in (-1, 0) for dc in (-1, 0))
-        return cls(factor, blocks, corners, triangles.reshape(-1, 3).astype(np.uint32), around)
+        weights = None
+        if model.lattice is not None:
+            fraction = ticks / side
+            weights = (ffd.basis(model.lattice.basis, fraction, model.lattice.nx),
+                       ffd.basis(model.lattice.basis, fraction, model.lattice.ny))
+        return cls(factor, blocks, corners, triangles.reshape(-1, 3).astype(np.uint32), around,
+                   weights)
 
     def kept_triangles(self, model: Model, state: State) -> np.ndarray:
         """Triangles of the blocks less than half burnt, (K, 3) uint32."""
@@ -93,6 +102,11 @@ class DisplayMesh:
         colours = cell_colours(model, state)
         total = sum(colours[index] for index in self.corner_cells)
         return ((total + 2) // 4).astype(np.uint8)
+
+    def positions(self, model: Model, state: State) -> np.ndarray:
+        """Vertex positions ``((D + 1)^2, 3)`` float32 [m] of the deformed sheet (FFD)."""
+        lattice = state.lattice.positions.reshape(model.lattice.grid_shape())
+        return ffd.deform(*self.weights, lattice).reshape(-1, 3).astype(np.float32)
 
     def rest_positions(self) -> np.ndarray:
         """Vertex positions ``((D + 1)^2, 3)`` float32 [m] of the flat sheet at z = 0."""

@@ -185,6 +185,10 @@ class Lattice(Strict):
                     "(used when the scene has no particles)")
     flame_temperature: float = Field(
         1200.0, ge=0.0, le=1e5, description="temperature of that heat source [K]")
+    heat_bin: float | None = Field(
+        None, gt=0.0, le=1.0,
+        description="merge heat and pyrolysis sources in cubes of this side [m] (faster; "
+                    "within 2% of the exact sums for a side <= dmin / 2); unset = exact sums")
     buoyancy: float = Field(
         0.0, ge=0.0, le=1e6,
         description="upward force per unit of heat received per second [N s / heat]")
@@ -195,11 +199,6 @@ class Lattice(Strict):
     stretch_limit: float | None = Field(
         None, gt=0.0, le=10.0,
         description="Provot's deformation constraint: largest spring strain [1], off if unset")
-    crumple_time: float | None = Field(
-        None, gt=0.0, le=10.0,
-        description="time tau over which the crumple force turns a couple by its rotation, "
-                    "eqs. (7)-(8) [s]; unset = the step dt (the paper's reading, whose force "
-                    "grows as 1/dt)")
     residual_mass: float = Field(
         0.05, gt=0.0, le=1.0,
         description="share of an area's mass left once it has burnt (ash) [1], range (0, 1]")

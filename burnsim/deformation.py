@@ -9,22 +9,23 @@ couple by ``D``, toward the face that received more (the hotter face
 shrinks, so the sheet curls toward it). The line is parallel to X or Y,
 whichever is closer to the local fire front (the front runs across the
 larger gradient of the burnt share of the areas). A rotated vertex ``A``
-would move to ``B``; the constant force that moves it there from rest in
-the time ``tau`` is ``F = m a = m 2 (B - A) / tau^2`` (eqs. 7-8). The paper
-takes ``tau = dt``; since ``D`` grows with ``dt``, that force grows as
-``1 / dt``, so we rotate by ``D tau / dt`` over a fixed ``tau`` (the
-``crumple_time``): the same rotation rate ``D / dt`` gives the same force at
-any step, and ``tau = dt`` is the paper's formula. The couple on the line
-takes the opposite force, so the crumple force is internal (it bends the
-sheet, it does not push it away; the paper is silent on this).
+moves to ``B``; eqs. (7)-(8) turn that into the constant crumple force
+``F = m a``, ``|AB| = a dt^2 / 2``, which carries a vertex from rest at ``A``
+to ``B`` in one step. We apply exactly that displacement (what the force
+does over the step from rest) and not the velocity ``a dt`` it would leave
+behind: that velocity would keep turning the couple after the heat stops and
+pumps energy into the sheet without bound (measured: sheets flew off). The
+couple on the line takes the opposite displacement, mass-weighted, so the
+crumple is internal: it bends the sheet and does not move its centre of
+mass (the paper is silent on this).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-#: Largest rotation rate [rad/s]; a valid config never turns a couple faster.
-MAX_ROTATION_RATE = 10.0
+#: Largest rotation rate [rad/s]; a couple never turns faster.
+MAX_ROTATION_RATE = 3.0
 
 
 def couple_deformation(heat: np.ndarray, pyrolysis: np.ndarray, alpha: float,
@@ -55,21 +56,23 @@ def axis_along_y(burnt_share: np.ndarray) -> np.ndarray:
 _DIRECTIONS = ((0, -1), (0, 1), (-1, 0), (1, 0))  # (dj, di): neighbours across the line
 
 
-def crumple_forces(lattice: np.ndarray, rotation: np.ndarray, along_y: np.ndarray,
-                   mass: np.ndarray, dt: float, crumple_time: float) -> np.ndarray:
-    """Crumple forces ``(2, ny + 1, nx + 1, 3)`` [N] of eqs. (7)-(8).
+def crumple_displacements(lattice: np.ndarray, rotation: np.ndarray, along_y: np.ndarray,
+                          mass: np.ndarray) -> np.ndarray:
+    """Displacements ``B - A`` ``(2, ny + 1, nx + 1, 3)`` [m] of eqs. (7)-(8).
 
     ``lattice`` (2, ny + 1, nx + 1, 3) [m] current positions; ``rotation`` D
     (ny + 1, nx + 1) [rad] of this step; ``along_y`` the line direction per
-    couple; ``mass`` (2, ny + 1, nx + 1) [kg]; ``dt`` the step and
-    ``crumple_time`` tau [s] (the module docstring).
+    couple; ``mass`` (2, ny + 1, nx + 1) [kg]. ``sum(m * displacement) = 0``
+    unless a couple's reaction had to be capped (see below).
     """
     _, rows, cols, _ = lattice.shape
     mid = 0.5 * (lattice[0] + lattice[1])
     up = lattice[1] - lattice[0]
     up /= np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-300)
-    force = np.zeros_like(lattice)
-    flat = force.reshape(2, rows * cols, 3)
+    momentum = np.zeros_like(lattice)
+    flat = momentum.reshape(2, rows * cols, 3)
+    reaction = np.zeros((2, rows * cols, 3))
+    largest = np.zeros((2, rows * cols))
     for dj, di in _DIRECTIONS:
         across = along_y if di != 0 else ~along_y
         use = across & (rotation != 0.0)
@@ -84,13 +87,24 @@ def crumple_forces(lattice: np.ndarray, rotation: np.ndarray, along_y: np.ndarra
         arm = mid[j + dj, i + di] - centre
         axis = np.cross(arm, up[j, i])
         axis /= np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-300)
-        angle = rotation[j, i][:, None] * (crumple_time / dt)
+        angle = rotation[j, i][:, None]
         for layer in (0, 1):
-            point = lattice[layer, j + dj, i + di]
-            r = point - centre
+            r = lattice[layer, j + dj, i + di] - centre
             turned = (r * np.cos(angle) + np.cross(axis, r) * np.sin(angle)
                       + axis * np.sum(axis * r, axis=-1, keepdims=True) * (1 - np.cos(angle)))
-            push = mass[layer, j + dj, i + di][:, None] * 2.0 * (turned - r) / crumple_time**2
+            push = mass[layer, j + dj, i + di][:, None] * (turned - r)
             np.add.at(flat[layer], (j + dj) * cols + i + di, push)
-            np.add.at(flat[layer], j * cols + i, -push)
-    return force
+            np.add.at(reaction[layer], j * cols + i, -push)
+            np.add.at(largest[layer], j * cols + i, np.linalg.norm(turned - r, axis=-1))
+    moved = momentum / mass[..., None]
+    back = reaction.reshape(lattice.shape) / mass[..., None]
+    # A light (burnt) couple on the line would be thrown by its heavy neighbours'
+    # reaction: it moves at most as far as the neighbours it turns, together.
+    size = np.linalg.norm(back, axis=-1, keepdims=True)
+    cap = largest.reshape(lattice.shape[:3])[..., None]
+    return moved + back * np.minimum(1.0, cap / np.maximum(size, 1e-300))
+
+
+def crumple_force(displacement: np.ndarray, mass: np.ndarray, dt: float) -> np.ndarray:
+    """Eqs. (7)-(8): the constant force ``m 2 |AB| / dt^2`` of a displacement (same shape) [N]."""
+    return mass[..., None] * 2.0 * displacement / dt**2

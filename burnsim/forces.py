@@ -11,8 +11,8 @@ import numpy as np
 
 def scatter(index: np.ndarray, values: np.ndarray, count: int) -> np.ndarray:
     """Sum rows of ``values`` (K, 3) into ``count`` bins by ``index`` (K,): (count, 3)."""
-    return np.stack([np.bincount(index, weights=values[:, c], minlength=count)
-                     for c in range(3)], axis=1)
+    flat = (index[:, None] * 3 + np.arange(3)[None, :]).ravel()
+    return np.bincount(flat, weights=values.ravel(), minlength=3 * count).reshape(count, 3)
 
 
 def spring_forces(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray,
@@ -22,10 +22,10 @@ def spring_forces(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray,
     ``rest_length`` (S,) [m], ``stiffness`` (S,) [N/m].
     """
     delta = x[springs[:, 1]] - x[springs[:, 0]]
-    length = np.linalg.norm(delta, axis=1)
+    length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
     pull = (stiffness * (length - rest_length) / np.maximum(length, 1e-300))[:, None] * delta
-    count = len(x)
-    return scatter(springs[:, 0], pull, count) - scatter(springs[:, 1], pull, count)
+    ends = np.concatenate([springs[:, 0], springs[:, 1]])
+    return scatter(ends, np.concatenate([pull, -pull]), len(x))
 
 
 def spring_strain(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray) -> np.ndarray:

@@ -48,6 +48,8 @@ class Dynamics:
         thickness: distance between the layers [m].
         ground: height of the ground plane [m] or None.
         stretch_limit: Provot's largest strain, or None.
+        live_springs: (S,) bool, springs that still have material (the stretch limit
+            holds them only; burnt springs are gone, not constraints).
     """
 
     mass: np.ndarray
@@ -60,6 +62,7 @@ class Dynamics:
     thickness: float
     ground: float | None = None
     stretch_limit: float | None = None
+    live_springs: np.ndarray | None = None
 
 
 def stiffness_per_vertex(dyn: Dynamics) -> np.ndarray:
@@ -78,36 +81,45 @@ def auto_substeps(dyn: Dynamics, dt: float, most: int) -> int:
     return int(min(most, max(1, math.ceil(dt * omega / (2.0 * SAFETY)))))
 
 
-def _constrain(x, v, dyn, x_before, h):
-    """Position constraints after an update; velocities follow the corrections."""
+def _constrain(x, v, dyn, h):
+    """Position constraints after an update; velocities take up the corrections / h,
+    but never gain speed from them (a constraint only takes energy out)."""
+    x_before = x.copy()
+    speed = np.linalg.norm(v, axis=1)
     if dyn.stretch_limit is not None:
-        limit_stretch(x, dyn.springs, dyn.rest_length, dyn.stretch_limit, dyn.inverse_mass)
+        live = dyn.live_springs if dyn.live_springs is not None else slice(None)
+        limit_stretch(x, dyn.springs[live], dyn.rest_length[live], dyn.stretch_limit,
+                      dyn.inverse_mass)
     hold_couples(x, dyn.couples, dyn.thickness, dyn.inverse_mass == 0)
     ground_contact(x, dyn.ground)
-    v[:] = (x - x_before) / h
+    v += (x - x_before) / h
+    faster = np.linalg.norm(v, axis=1)
+    v *= np.minimum(1.0, speed / np.maximum(faster, 1e-300))[:, None]
 
 
 def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
     """Eqs. (13)-(15), in place: the paper's explicit update (unstable past its bound)."""
     force = external + spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
     acceleration = (force + damping_force(v, dyn.damping)) * dyn.inverse_mass[:, None]
-    x_before = x.copy()
     v += acceleration * dt
     x += v * dt + 0.5 * acceleration * dt**2
-    _constrain(x, v, dyn, x_before, dt)
+    _constrain(x, v, dyn, dt)
 
 
 def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> None:
-    """Semi-implicit Euler with implicit damping in ``substeps`` equal substeps, in place."""
+    """Semi-implicit Euler with implicit damping in ``substeps`` equal substeps, in place.
+
+    The position constraints act once, at the end of the step.
+    """
     h = dt / substeps
     inverse = dyn.inverse_mass[:, None]
+    damping = 1.0 / (1.0 + h * dyn.damping[:, None] * inverse)
     for _ in range(substeps):
         force = external + spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
-        x_before = x.copy()
         v += h * force * inverse
-        v /= 1.0 + h * dyn.damping[:, None] * inverse
+        v *= damping
         x += h * v
-        _constrain(x, v, dyn, x_before, h)
+    _constrain(x, v, dyn, dt)
 
 
 class ProjectiveSolver:
@@ -159,4 +171,4 @@ class ProjectiveSolver:
         v[:] = (target - x_before) / dt
         v /= 1.0 + dt * (dyn.damping * dyn.inverse_mass)[:, None]
         x[:] = target
-        _constrain(x, v, dyn, x_before, dt)
+        _constrain(x, v, dyn, dt)

@@ -30,10 +30,10 @@ class Physics:
         damping_rate: ``Cdamping / mass`` [1/s]; a vertex of mass m has ``c = m * rate``.
         thickness: between the layers [m].
         flame_height [m], flame_temperature [K]: heat source of a burning cell.
+        heat_bin: side of the cubes heat sources are merged in [m], None for exact sums.
         buoyancy: upward force per heat rate.
         plasticity [1/s], residual_mass [1], weakening_time [s]: burning material.
         stretch_limit: Provot's largest strain or None.
-        crumple_time: tau of the crumple force [s], or None for the step dt (the paper's).
         gravity: (3,) [m/s^2]; ground: plane height [m] or None.
         wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s], drag.
         scheme, substeps, max_substeps, iterations: the integrator.
@@ -48,12 +48,12 @@ class Physics:
     thickness: float
     flame_height: float
     flame_temperature: float
+    heat_bin: float | None
     buoyancy: float
     plasticity: float
     residual_mass: float
     weakening_time: float
     stretch_limit: float | None
-    crumple_time: float | None
     gravity: np.ndarray
     ground: float | None
     wind: np.ndarray | None
@@ -73,9 +73,10 @@ class Physics:
             alpha=spec.alpha, beta=spec.beta, Ct=spec.Ct, dmin=spec.dmin, Cp=spec.Cp,
             damping_rate=spec.Cdamping / spec.mass, thickness=spec.thickness,
             flame_height=spec.flame_height, flame_temperature=spec.flame_temperature,
+            heat_bin=spec.heat_bin,
             buoyancy=spec.buoyancy, plasticity=spec.plasticity,
             residual_mass=spec.residual_mass, weakening_time=spec.weakening_time,
-            stretch_limit=spec.stretch_limit, crumple_time=spec.crumple_time,
+            stretch_limit=spec.stretch_limit,
             gravity=np.array(env.gravity, dtype=float),
             ground=env.ground, wind=None if wind is None else np.array(wind.velocity, float),
             gust_amplitude=0.0 if wind is None else wind.gust_amplitude,
@@ -101,8 +102,10 @@ class LatticeModel:
         vertex_mass: (V,) float64 [kg] at the start.
         vertex_area: (V,) float64 [m^2] of sheet each vertex stands for (per face).
         pinned: (V,) bool, held in place.
-        area_of_cell: (P,) int64, couple index of each padded cell (-1 on the border).
-        cells_per_area: (C,) float64 cells in each couple's area, C = (nx + 1)(ny + 1).
+        area_of_cell: (P, 4) int64, the four couples around each padded cell.
+        area_weight: (P, 4) float64, bilinear shares of the cell for those couples
+            (0 on the border).
+        cells_per_area: (C,) float64 cells (weighted) of each couple, C = (nx + 1)(ny + 1).
         centre_weights: (x, y) basis matrices ``(N, n + 1)`` at the cell centres.
         corner_weights: (x, y) basis matrices ``(N + 1, n + 1)`` at the cell corners.
         basis: FFD basis name.
@@ -121,6 +124,7 @@ class LatticeModel:
     vertex_area: np.ndarray
     pinned: np.ndarray
     area_of_cell: np.ndarray
+    area_weight: np.ndarray
     cells_per_area: np.ndarray
     centre_weights: tuple[np.ndarray, np.ndarray]
     corner_weights: tuple[np.ndarray, np.ndarray]
@@ -166,6 +170,24 @@ def _spring_lists(nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(pairs).astype(np.int64), np.concatenate(kinds).astype(np.int8)
 
 
+def _cell_shares(grid: Grid, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
+    """Couple indices ``(N, M, 4)`` and bilinear weights ``(N, M, 4)`` of every cell."""
+    def axis(count: int, cells: int) -> tuple[np.ndarray, np.ndarray]:
+        u = (np.arange(cells) + 0.5) / cells * count
+        low = np.minimum(np.floor(u).astype(np.int64), count - 1)
+        return low, u - low
+
+    col, wx = axis(nx, grid.cols)
+    row, wy = axis(ny, grid.rows)
+    stride = nx + 1
+    base = row[:, None] * stride + col[None, :]
+    area = np.stack([base, base + 1, base + stride, base + stride + 1], axis=-1)
+    wx2, wy2 = wx[None, :], wy[:, None]
+    weight = np.stack([(1 - wy2) * (1 - wx2), (1 - wy2) * wx2, wy2 * (1 - wx2), wy2 * wx2],
+                      axis=-1)
+    return area, weight
+
+
 def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     """The lattice of ``config.lattice`` over the sheet of ``grid``."""
     spec = config.lattice
@@ -180,12 +202,11 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     springs, kind = _spring_lists(nx, ny)
     rest_length = np.linalg.norm(rest[springs[:, 0]] - rest[springs[:, 1]], axis=1)
     k_of_kind = np.array([spec.Kstructure, spec.Kshear, spec.Kflex])
-    # Cells belong to their nearest couple; each couple's mass is its cells' share.
-    centre = (np.arange(grid.rows) + 0.5) * grid.spacing
-    col = np.rint(centre / side * nx).astype(np.int64)
-    row = np.rint(centre / side * ny).astype(np.int64)
-    area = row[:, None] * (nx + 1) + col[None, :]
-    cells_per_area = np.bincount(area.ravel(), minlength=(nx + 1) * (ny + 1)).astype(float)
+    # Each cell's material is shared by the four couples around it with bilinear
+    # weights, so every couple has some (even with a lattice as fine as the cells).
+    area, weight = _cell_shares(grid, nx, ny)
+    cells_per_area = np.bincount(area.ravel(), weights=weight.ravel(),
+                                 minlength=(nx + 1) * (ny + 1))
     couple_mass = spec.mass * cells_per_area / grid.size
     vertex_mass = np.tile(0.5 * couple_mass, 2)
     vertex_area = np.tile(side * side * cells_per_area / grid.size, 2)
@@ -197,13 +218,15 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     near_corner = ((np.minimum(rest[:, 0], side - rest[:, 0]) <= quarter + 1e-12)
                    & (np.minimum(rest[:, 1], side - rest[:, 1]) <= quarter + 1e-12))
     corners = np.arange(grid.rows + 1) * grid.spacing / side
-    centres = centre / side
+    centres = (np.arange(grid.rows) + 0.5) / grid.rows
     return LatticeModel(
         nx=nx, ny=ny, rest=rest, springs=springs, rest_length=rest_length,
         stiffness=k_of_kind[kind], kind=kind,
         corner=near_corner[springs[:, 0]] & near_corner[springs[:, 1]],
         vertex_mass=vertex_mass, vertex_area=vertex_area, pinned=pinned.ravel(),
-        area_of_cell=grid.pad(area, -1), cells_per_area=cells_per_area,
+        area_of_cell=np.stack([grid.pad(area[..., k], 0) for k in range(4)], axis=1),
+        area_weight=np.stack([grid.pad(weight[..., k], 0.0) for k in range(4)], axis=1),
+        cells_per_area=cells_per_area,
         centre_weights=(ffd.basis(spec.basis, centres, nx), ffd.basis(spec.basis, centres, ny)),
         corner_weights=(ffd.basis(spec.basis, corners, nx), ffd.basis(spec.basis, corners, ny)),
         basis=spec.basis,

@@ -12,10 +12,16 @@ from __future__ import annotations
 import numpy as np
 
 
-def count_in_areas(counts: np.ndarray, area_of_cell: np.ndarray, cells: np.ndarray) -> None:
-    """Add the padded ``cells`` (K,) to the per-area ``counts`` (C,) in place."""
+def count_in_areas(counts: np.ndarray, area_of_cell: np.ndarray, area_weight: np.ndarray,
+                   cells: np.ndarray) -> None:
+    """Add the padded ``cells`` (K,) to the per-area ``counts`` (C,) in place.
+
+    Each cell counts for its four couples with its bilinear weights
+    (``area_of_cell``, ``area_weight``: (P, 4)).
+    """
     if cells.size:
-        counts += np.bincount(area_of_cell[cells], minlength=counts.size)
+        counts += np.bincount(area_of_cell[cells].ravel(), weights=area_weight[cells].ravel(),
+                              minlength=counts.size)
 
 
 def material_share(burnt_per_area: np.ndarray, cells_per_area: np.ndarray) -> np.ndarray:

@@ -13,6 +13,8 @@ from burnsim.model import Model
 from burnsim.state import State
 
 Metric = Callable[[Model, State], float]
+#: Several metrics that share one computation, by name.
+MetricGroup = Callable[[Model, State], dict[str, float]]
 
 
 def burnt_fraction(model: Model, state: State) -> float:
@@ -48,49 +50,32 @@ OVERSTRETCH = 0.10
 LIVE_SPRING = 0.5
 
 
-def live_strain(model: Model, state: State, corner: bool = False) -> np.ndarray:
-    """Strain ``(l - l0) / l0`` [1] against the initial rest length, of the springs that
-    still have material (optionally only the corner springs)."""
+def strain_statistics(model: Model, state: State) -> dict[str, float]:
+    """All strain metrics of DESIGN.md from one strain evaluation [1].
+
+    ``strain_max`` (largest strain), ``strain_mean`` and ``strain_p95`` (of the
+    absolute strain), ``overstretched`` (share past 10%), and the largest strain
+    and overstretched share of the corner springs.
+    """
     lattice, ls = model.lattice, state.lattice
     strain = spring_strain(ls.positions, lattice.springs, lattice.rest_length)
-    keep = ls.spring_weight >= LIVE_SPRING
-    if corner:
-        keep &= lattice.corner
-    return strain[keep]
+    live = ls.spring_weight >= LIVE_SPRING
+    every, corner = strain[live], strain[live & lattice.corner]
+    if every.size == 0:
+        return dict.fromkeys(STRAIN_METRICS, 0.0)
+    size = np.abs(every)
+    return {
+        "strain_max": float(every.max()),
+        "strain_mean": float(size.mean()),
+        "strain_p95": float(np.percentile(size, 95)),
+        "overstretched": float(np.mean(every > OVERSTRETCH)),
+        "corner_strain_max": float(corner.max()) if corner.size else 0.0,
+        "corner_overstretched": float(np.mean(corner > OVERSTRETCH)) if corner.size else 0.0,
+    }
 
 
-def _or_zero(values: np.ndarray, reduce: Callable[[np.ndarray], float]) -> float:
-    return float(reduce(values)) if values.size else 0.0
-
-
-def strain_max(model: Model, state: State) -> float:
-    """Largest spring strain [1]."""
-    return _or_zero(live_strain(model, state), np.max)
-
-
-def strain_mean(model: Model, state: State) -> float:
-    """Mean absolute spring strain [1]."""
-    return _or_zero(np.abs(live_strain(model, state)), np.mean)
-
-
-def strain_p95(model: Model, state: State) -> float:
-    """95th percentile of the absolute spring strain [1]."""
-    return _or_zero(np.abs(live_strain(model, state)), lambda a: np.percentile(a, 95))
-
-
-def overstretched(model: Model, state: State) -> float:
-    """Share of springs strained past 10% [1]."""
-    return _or_zero(live_strain(model, state) > OVERSTRETCH, np.mean)
-
-
-def corner_strain_max(model: Model, state: State) -> float:
-    """Largest strain among the springs in the four corner quarter-squares [1]."""
-    return _or_zero(live_strain(model, state, corner=True), np.max)
-
-
-def corner_overstretched(model: Model, state: State) -> float:
-    """Share of the corner springs strained past 10% [1]."""
-    return _or_zero(live_strain(model, state, corner=True) > OVERSTRETCH, np.mean)
+STRAIN_METRICS = ("strain_max", "strain_mean", "strain_p95", "overstretched",
+                  "corner_strain_max", "corner_overstretched")
 
 
 def kinetic_energy(model: Model, state: State) -> float:
@@ -115,20 +100,22 @@ def mean_height(model: Model, state: State) -> float:
 
 
 LATTICE_METRICS: dict[str, Metric] = {
-    "strain_max": strain_max,
-    "strain_mean": strain_mean,
-    "strain_p95": strain_p95,
-    "overstretched": overstretched,
-    "corner_strain_max": corner_strain_max,
-    "corner_overstretched": corner_overstretched,
     "kinetic_energy": kinetic_energy,
     "max_out_of_plane": max_out_of_plane,
     "mean_height": mean_height,
 }
 
 
+def evaluate(model: Model, state: State) -> dict[str, float]:
+    """Every metric defined for the scene, by name (groups share their computation)."""
+    values = {name: fn(model, state) for name, fn in scene_metrics(model).items()}
+    if model.lattice is not None:
+        values.update(strain_statistics(model, state))
+    return values
+
+
 def scene_metrics(model: Model) -> dict[str, Metric]:
-    """The metrics that are defined for this scene, by name."""
+    """The single-valued metrics defined for this scene, by name (see also :func:`evaluate`)."""
     chosen: dict[str, Metric] = {
         "burnt_fraction": burnt_fraction,
         "burning_fraction": burning_fraction,

@@ -13,6 +13,7 @@ import numpy as np
 from burnsim import deformation, ffd, forces, heat, materials, spread
 from burnsim.integrators import Dynamics, auto_substeps, explicit_step, symplectic_step
 from burnsim.lattice import LatticeModel
+from burnsim.metrics import LIVE_SPRING
 from burnsim.model import Model
 from burnsim.state import LatticeState, State
 
@@ -38,9 +39,12 @@ def receive_heat_and_pyrolysis(model: Model, state: State, dt: float) -> None:
     centres, normals = burning_geometry(model, state)
     top_face = heat.flame_points(centres, normals, 0.5 * physics.thickness)
     flames = heat.flame_points(top_face, normals, physics.flame_height)
-    temperature = np.full(len(flames), physics.flame_temperature)
+    flames, temperature = heat.bin_sources(
+        flames, np.full(len(flames), physics.flame_temperature), physics.heat_bin)
+    faces, count = heat.bin_sources(top_face, np.ones(len(top_face)), physics.heat_bin)
     ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct, physics.dmin, dt)
-    ls.pyrolysis = heat.pyrolysis_received(top_face, ls.positions, physics.Cp, physics.dmin, dt)
+    ls.pyrolysis = heat.pyrolysis_received(faces, ls.positions, physics.Cp, physics.dmin, dt,
+                                           count)
 
 
 def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float) -> np.ndarray:
@@ -56,21 +60,23 @@ def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float
     return total
 
 
-def crumple(lattice: LatticeModel, ls: LatticeState, dt: float) -> np.ndarray:
-    """Eqs. (4)-(8): D per couple and the crumple force it gives, (V, 3) [N]."""
+def crumple(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
+    """Eqs. (4)-(8): D per couple turns its neighbours; they move by the crumple
+    force's displacement over the step (in place)."""
     physics = lattice.physics
-    ls.rotation = deformation.couple_deformation(ls.heat, ls.pyrolysis, physics.alpha,
-                                                 physics.beta, dt)
+    share = materials.material_share(ls.burnt_per_area, lattice.cells_per_area)
+    # Ash does not crumple: D fades with the material left at the couple.
+    ls.rotation = share[:lattice.couples] * deformation.couple_deformation(
+        ls.heat, ls.pyrolysis, physics.alpha, physics.beta, dt)
     if not ls.rotation.any():
-        return np.zeros_like(ls.positions)
+        return
     shape = (lattice.ny + 1, lattice.nx + 1)
     share = (ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0)).reshape(shape)
     grid_shape = lattice.grid_shape()
-    force = deformation.crumple_forces(
+    moved = deformation.crumple_displacements(
         ls.positions.reshape(grid_shape), ls.rotation.reshape(shape),
-        deformation.axis_along_y(share), ls.mass.reshape(grid_shape[:3]), dt,
-        physics.crumple_time or dt)
-    return force.reshape(-1, 3)
+        deformation.axis_along_y(share), ls.mass.reshape(grid_shape[:3]))
+    ls.positions += np.where(lattice.pinned[:, None], 0.0, moved.reshape(-1, 3))
 
 
 def lose_material(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
@@ -92,8 +98,8 @@ def dynamics(lattice: LatticeModel, ls: LatticeState) -> Dynamics:
                     springs=lattice.springs, rest_length=ls.rest_length,
                     stiffness=lattice.stiffness * ls.spring_weight,
                     couples=(lattice.ny + 1, lattice.nx + 1), thickness=physics.thickness,
-                    ground=physics.ground,
-                    stretch_limit=physics.stretch_limit)
+                    ground=physics.ground, stretch_limit=physics.stretch_limit,
+                    live_springs=ls.spring_weight >= LIVE_SPRING)
 
 
 def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt: float) -> None:
@@ -134,10 +140,13 @@ def deform(model: Model, state: State, ignited: np.ndarray, burnt: np.ndarray,
            dt: float) -> None:
     """The lattice's part of one step, after the fire has moved."""
     lattice, ls = model.lattice, state.lattice
-    materials.count_in_areas(ls.ignited_per_area, lattice.area_of_cell, ignited)
-    materials.count_in_areas(ls.burnt_per_area, lattice.area_of_cell, burnt)
+    materials.count_in_areas(ls.ignited_per_area, lattice.area_of_cell, lattice.area_weight,
+                             ignited)
+    materials.count_in_areas(ls.burnt_per_area, lattice.area_of_cell, lattice.area_weight,
+                             burnt)
     receive_heat_and_pyrolysis(model, state, dt)
-    external = crumple(lattice, ls, dt) + outer_forces(lattice, ls, state.time, dt)
+    crumple(lattice, ls, dt)
+    external = outer_forces(lattice, ls, state.time, dt)
     lose_material(lattice, ls, dt)
     integrate(lattice, ls, external, dt)
     keep_curls(lattice, ls, dt)

@@ -13,7 +13,7 @@ from burnsim import __version__
 from burnsim.config import Experiment
 from burnsim.errors import NonFiniteStateError
 from burnsim.experiments import config_hash, config_json
-from burnsim.metrics import scene_metrics
+from burnsim.metrics import evaluate
 from burnsim.model import Model, build_model
 from burnsim.recording.base import NullRecorder, Recorder, RunInfo
 from burnsim.state import State, initial_state
@@ -87,8 +87,7 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
     model = build_model(config, rng)
     total = model.steps if steps is None else steps
     state = initial_state(model)
-    observables = scene_metrics(model)
-    history = {name: np.full(total + 1, np.nan) for name in observables}
+    history: dict[str, np.ndarray] = {}
     schedule = set(frame_schedule(model.dt, total, model.frame_rate).tolist())
     frames: list[int] = []
     started = time.perf_counter()
@@ -97,12 +96,12 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         for k in range(total + 1):
             if k > 0:
                 step(model, state)
-            values = {name: fn(model, state) for name, fn in observables.items()}
+            values = evaluate(model, state)
             for name, value in values.items():
                 if not math.isfinite(value):
                     raise NonFiniteStateError(f"metric {name}", state.step, state.time,
                                               "in the metrics of the whole sheet")
-                history[name][k] = value
+                history.setdefault(name, np.full(total + 1, np.nan))[k] = value
             if k in schedule:
                 recorder.frame(model, state, values)
                 frames.append(k)

@@ -174,7 +174,7 @@ class SpreadKernel:
     def update(self, arrival: np.ndarray, centres: np.ndarray, slowness: np.ndarray,
                index: np.ndarray) -> np.ndarray:
         """New arrival times [s] of cells ``index`` from their neighbours' current ones."""
-        with np.errstate(invalid="ignore", over="ignore"):
+        with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
             if self.method == "eikonal":
                 return _eikonal(arrival, centres, slowness, index, self.stride, self.order)
             return _graph(arrival, centres, slowness, index, self.offsets)
@@ -241,17 +241,22 @@ def advance(front: Front, kernel: SpreadKernel, centres: np.ndarray, slowness: n
     Relaxes the band to a fixed point of ``kernel``: cells whose arrival time
     is at most ``until`` spread the band to their neighbours, and every cell
     reached by then is ignited with its converged (sub-step) arrival time.
+    The first sweep recomputes the band on the current geometry; later sweeps
+    only lower a time, so the relaxation converges even where the second-order
+    stencil on a crumpled sheet would cycle.
     ``centres`` (P, 3) [m] and ``slowness`` (P,) [s/m] are padded flat arrays.
     """
     open_ = front.band
     tolerance = 1e-10 * (1.0 + abs(until))
     expandable = kernel.open_cells
-    for _ in range(_MAX_SWEEPS):
+    for sweep in range(_MAX_SWEEPS):
         if open_.size == 0:
             break
         old = front.arrival[open_]
         new = np.where(front.fixed[open_], old,
                        kernel.update(front.arrival, centres, slowness, open_))
+        if sweep > 0:  # after one fresh pass on the current geometry, only ever decrease
+            new = np.minimum(new, old)
         front.arrival[open_] = new
         inside = (new <= until) | (old <= until)
         with np.errstate(invalid="ignore"):

@@ -60,11 +60,20 @@ def test_recording_holds_the_entities_and_frames(recorded):
     entities = read_entities(store)
     assert {"/sheet/cells", "/sheet/ignition_time", "/sheet/mesh"} <= set(entities)
     assert {f"/metrics/{name}" for name in result.metrics} <= set(entities)
-    assert not any(e.startswith(("/lattice", "/fire")) for e in entities)  # no such process
+    assert {"/lattice/vertices", "/lattice/springs"} <= set(entities)
+    assert not any(e.startswith("/fire") for e in entities)  # no particles in this scene
     steps, times = read_frames(store)
     assert steps.tolist() == result.frame_steps
     np.testing.assert_allclose(times, np.array(result.frame_steps) * result.model.dt,
                                atol=1e-9)
+
+
+def test_a_process_the_scene_lacks_logs_nothing(tmp_path, small_config):
+    path = tmp_path / "flat.rrd"
+    record(small_config("spread-circle", cells=24, steps=10), path)
+    entities = read_entities(open_store(path))
+    assert "/sheet/cells" in entities
+    assert not any(e.startswith(("/lattice", "/fire")) for e in entities)
 
 
 def test_metric_values_equal_the_in_memory_ones(recorded):

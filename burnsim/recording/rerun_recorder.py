@@ -8,7 +8,10 @@ Entities (stable; the README documents them):
   not yet ignited; every simulated second and at the last frame (it holds the
   whole history of the front, so more often would only grow the file).
 - ``/sheet/mesh`` — the sheet mesh with per-vertex colours, burnt blocks
-  removed; positions are logged once while the sheet stays flat.
+  removed; positions every frame when a lattice deforms it, else once.
+- ``/lattice/vertices`` and ``/lattice/springs`` — control vertices (bottom
+  layer blue, top red) and the top layer's structural springs, every frame,
+  when the scene has a lattice.
 - ``/metrics/<name>`` — every scalar metric, every frame.
 
 Timelines: ``step`` (sequence) and ``sim_time`` (duration). Wall-clock
@@ -30,6 +33,7 @@ from burnsim.appearance import DisplayMesh
 from burnsim.cells import STATE_NAMES
 from burnsim.config import Experiment
 from burnsim.errors import BurnsimError
+from burnsim.lattice import STRUCTURAL
 from burnsim.model import Model
 from burnsim.recording.base import Recorder, RunInfo
 from burnsim.state import State
@@ -91,9 +95,14 @@ class RerunRecorder(Recorder):
         if self.options.mesh:
             self.mesh = DisplayMesh.build(model, self.options.mesh_cells)
             # Static data shadows temporal data of the same component in Rerun: only what
-            # never changes (the flat sheet's positions) is static; triangles are per frame.
-            stream.log("/sheet/mesh", rr.Mesh3D.from_fields(
-                vertex_positions=self.mesh.rest_positions()), static=True)
+            # never changes (a flat sheet's positions) is static; triangles are per frame.
+            if model.lattice is None:
+                stream.log("/sheet/mesh", rr.Mesh3D.from_fields(
+                    vertex_positions=self.mesh.rest_positions()), static=True)
+        if model.lattice is not None:
+            lattice = model.lattice
+            top = lattice.springs[:, 0] >= lattice.couples
+            self._drawn_springs = lattice.springs[(lattice.kind == STRUCTURAL) & top]
 
     def frame(self, model: Model, state: State, metrics: dict[str, float]) -> None:
         stream = self.stream
@@ -111,15 +120,28 @@ class RerunRecorder(Recorder):
             changed = (self._last_triangles is None
                        or triangles.shape != self._last_triangles.shape)
             stream.log("/sheet/mesh", rr.Mesh3D.from_fields(
+                vertex_positions=(self.mesh.positions(model, state)
+                                  if model.lattice is not None else None),
                 vertex_colors=self.mesh.vertex_colours(model, state),
                 triangle_indices=triangles if changed else None))
             if changed:
                 self._last_triangles = triangles
+        if model.lattice is not None:
+            self._log_lattice(state)
         if self.options.metrics:
             self._metric_rows.append((state.step, state.time, metrics))
             if len(self._metric_rows) >= METRIC_BATCH:
                 self._send_metrics()
         self._last_state = (model, state)
+
+    def _log_lattice(self, state: State) -> None:
+        """Control vertices (coloured by layer) and the top layer's structural springs."""
+        x = state.lattice.positions.astype(np.float32)
+        half = len(x) // 2
+        colours = np.repeat(np.array([[90, 140, 255], [255, 80, 60]], np.uint8), half, axis=0)
+        self.stream.log("/lattice/vertices", rr.Points3D(x, colors=colours, radii=0.0015))
+        self.stream.log("/lattice/springs", rr.LineStrips3D(
+            x[self._drawn_springs], colors=(200, 200, 200), radii=0.0005))
 
     def _send_metrics(self) -> None:
         """Send the buffered metric rows as columns (much faster than one log per value)."""
