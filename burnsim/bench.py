@@ -75,3 +75,56 @@ def format_table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))]
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
     return "\n".join(lines)
+
+
+def stable(config, scheme: str, seconds: float = 2.0) -> bool:
+    """Whether ``scheme`` keeps a kicked lattice finite, with strain under 0.5 and its
+    energy not above the start, for ``seconds`` [s] at the config's dt."""
+    from burnsim.forces import spring_strain
+    from burnsim.scenes import lattice_scene, run_lattice
+
+    model, _, _ = lattice_scene(config)
+    x, v, _, energy = run_lattice(config, seconds, kick=0.05, scheme=scheme)
+    if not (np.isfinite(x).all() and np.isfinite(v).all()):
+        return False
+    strain = spring_strain(x, model.lattice.springs, model.lattice.rest_length)
+    return bool(np.abs(strain).max() < 0.5 and energy[-1] <= energy[0])
+
+
+def largest_stable_dt(table: str, scale: float, scheme: str, substeps: int | None,
+                      top: float = 1.0) -> float:
+    """Largest step [s] in [1e-6, top] at which ``scheme`` stays :func:`stable`
+    (bisection in log dt); ``top`` itself when it is stable there."""
+    from burnsim.scenes import TABLE_1, lattice_config
+
+    mass, damping, *k = TABLE_1[table]
+
+    def ok(dt: float) -> bool:
+        config = lattice_config(mass=mass, damping=damping, k=k, scale=scale, dt=dt,
+                                substeps=substeps, max_substeps=100_000)
+        return stable(config, scheme, seconds=max(2.0, 20 * dt))
+
+    if ok(top):
+        return top
+    low, high = 1e-6, top
+    for _ in range(14):
+        middle = float(np.sqrt(low * high))
+        low, high = (middle, high) if ok(middle) else (low, middle)
+    return low
+
+
+def integrator_step_time(n: int, scheme: str, dt: float, scale: float,
+                         steps: int = 60) -> tuple[float, int]:
+    """Mean ms per step and substeps of ``scheme`` on an ``(n+1) x (n+1) x 2`` lattice
+    (Table 1 paper set, springs ``scale`` times), hanging from its top edge."""
+    from burnsim.integrators import auto_substeps
+    from burnsim.scenes import TABLE_1, lattice_config, lattice_scene, run_lattice
+
+    mass, damping, *k = TABLE_1["fig8-paper"]
+    config = lattice_config(mass=mass, damping=damping, k=k, scale=scale, n=n, dt=dt,
+                            gravity=(0.0, -9.81, 0.0), pins=["top"], max_substeps=100_000)
+    _, _, dyn = lattice_scene(config)
+    substeps = auto_substeps(dyn, dt, 100_000) if scheme == "symplectic" else 1
+    started = time.perf_counter()
+    run_lattice(config, steps * dt, kick=0.01, scheme=scheme)
+    return 1e3 * (time.perf_counter() - started) / steps, substeps

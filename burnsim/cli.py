@@ -207,6 +207,39 @@ def bench_spread(
     typer.echo(bench.format_table(["N", "steps", "ms/step"], timed))
 
 
+@bench_app.command("integrators")
+def bench_integrators(
+    scale: Annotated[float, typer.Option(
+        help="spring stiffness as a multiple of Table 1's (1000: the shipped experiments)")
+    ] = 1000.0,
+) -> None:
+    """ms per step of each integrator, and the largest stable dt per Table 1 set."""
+    from burnsim import bench
+    from burnsim.scenes import TABLE_1
+
+    rows = []
+    for n in (16, 32):
+        for scheme in ("explicit", "symplectic", "projective"):
+            dt = 1 / 30
+            if scheme == "explicit":
+                dt = bench.largest_stable_dt("fig8-paper", scale, "explicit", None, 1 / 30)
+            ms, substeps = bench.integrator_step_time(n, scheme, dt, scale)
+            rows.append([f"{n + 1}x{n + 1}x2", scheme, f"{dt:.3g}", str(substeps), f"{ms:.3f}"])
+    typer.echo(f"ms per step, Table 1 paper set, springs x{scale:g}, hanging from its top edge")
+    typer.echo(bench.format_table(["lattice", "scheme", "dt [s]", "substeps", "ms/step"], rows))
+    schemes = [("explicit", "explicit", None), ("symplectic, 1 substep", "symplectic", 1),
+               ("symplectic, auto", "symplectic", None), ("projective", "projective", None)]
+    rows = []
+    for table in TABLE_1:
+        for factor in (1.0, scale):
+            found = [bench.largest_stable_dt(table, factor, scheme, substeps)
+                     for _, scheme, substeps in schemes]
+            rows.append([table, f"x{factor:g}"] + [
+                ">= 1" if dt >= 1.0 else f"{dt:.3g}" for dt in found])
+    typer.echo("\nlargest stable dt [s] (9x9x2 lattice, kicked, 2 s; tried up to 1 s)")
+    typer.echo(bench.format_table(["set", "springs"] + [name for name, _, _ in schemes], rows))
+
+
 @app.command()
 def inspect(
     recording: Annotated[Path, typer.Argument(help="a .rrd file written by burnsim run")],

@@ -50,7 +50,7 @@ def test_hotter_top_face_bends_the_sheet_toward_it(sign):
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_crumple_turns_the_neighbours_toward_the_hotter_face(sign):
-    from tests.lattice_helpers import lattice_config, lattice_scene
+    from burnsim.scenes import lattice_config, lattice_scene
 
     model, state, _ = lattice_scene(lattice_config(n=8))
     lattice = model.lattice

@@ -5,47 +5,16 @@ import pytest
 
 from burnsim.config import stable_step_bound
 from burnsim.forces import spring_forces, spring_strain
-from burnsim.integrators import ProjectiveSolver, auto_substeps, explicit_step, symplectic_step
-from tests.lattice_helpers import TABLE_1, lattice_config, lattice_scene
-
-
-def run(config, seconds, kick=0.0, seed=0):
-    """Step the bare lattice (no fire) for ``seconds``; returns positions, velocities,
-    dynamics and the energy (kinetic + springs) at the start and after every step."""
-    model, state, dyn = lattice_scene(config)
-    lattice, ls = model.lattice, state.lattice
-    x, v = ls.positions, ls.velocities
-    rng = np.random.default_rng(seed)
-    x += kick * 0.3 / lattice.nx * rng.standard_normal(x.shape) * (dyn.inverse_mass > 0)[:, None]
-    physics = lattice.physics
-    gravity = dyn.mass[:, None] * physics.gravity[None, :]
-    solver = ProjectiveSolver(lattice.springs, len(x))
-
-    def total():
-        length = np.linalg.norm(x[dyn.springs[:, 1]] - x[dyn.springs[:, 0]], axis=1)
-        springs = 0.5 * np.sum(dyn.stiffness * (length - dyn.rest_length) ** 2)
-        return springs + 0.5 * np.sum(dyn.mass * np.sum(v**2, axis=1))
-
-    energy = [total()]
-    with np.errstate(all="ignore"):
-        for _ in range(int(round(seconds / config.dt))):
-            if physics.scheme == "explicit":
-                explicit_step(x, v, gravity, dyn, config.dt)
-            elif physics.scheme == "projective":
-                solver.step(x, v, gravity, dyn, config.dt, physics.iterations)
-            else:
-                symplectic_step(x, v, gravity, dyn, config.dt,
-                                auto_substeps(dyn, config.dt, physics.max_substeps))
-            energy.append(total())
-    return x, v, dyn, np.array(energy)
+from burnsim.integrators import auto_substeps, symplectic_step
+from burnsim.scenes import TABLE_1, lattice_config, lattice_scene, run_lattice
 
 
 @pytest.mark.parametrize("scheme", ["symplectic", "projective"])
 def test_hanging_lattice_settles(scheme):
     config = lattice_config(scale=2000, scheme=scheme, gravity=(0, -9.81, 0), pins=["top"])
-    x, v, dyn, _ = run(config, 8.0)
+    x, v, dyn, _ = run_lattice(config, 8.0)
     assert 0.5 * np.sum(dyn.mass * np.sum(v**2, axis=1)) < 1e-9
-    x_later, _, _, _ = run(config, 8.5)
+    x_later, _, _, _ = run_lattice(config, 8.5)
     assert np.abs(x_later - x).max() < 1e-4  # settled: no drift
     assert (x[:, 1] <= 0.3 + 1e-9).all() and x[:, 1].min() < 0.0 + 0.3 * 0.05  # it hangs down
 
@@ -53,7 +22,7 @@ def test_hanging_lattice_settles(scheme):
 @pytest.mark.parametrize("scheme", ["symplectic", "projective", "explicit"])
 def test_free_fall_is_g_t_squared_over_two(scheme):
     config = lattice_config(damping=0.0, scheme=scheme, gravity=(0, 0, -9.81), dt=0.005)
-    x, _, _, _ = run(config, 1.0)
+    x, _, _, _ = run_lattice(config, 1.0)
     fall = -x[:, 2].mean()
     assert fall == pytest.approx(9.81 / 2, rel=0.02)  # first-order schemes: O(dt) error
     model, state, _ = lattice_scene(config)
@@ -95,7 +64,7 @@ def test_stable_schemes_stay_finite_with_bounded_strain(table, scale, scheme):
     mass, damping, *k = TABLE_1[table]
     config = lattice_config(mass=mass, damping=damping, k=k, scale=scale, scheme=scheme)
     model, _, _ = lattice_scene(config)
-    x, v, _, energy = run(config, 2.0, kick=0.05)
+    x, v, _, energy = run_lattice(config, 2.0, kick=0.05)
     strain = spring_strain(x, model.lattice.springs, model.lattice.rest_length)
     assert np.isfinite(x).all() and np.isfinite(v).all()
     assert np.abs(strain).max() < 0.5
@@ -110,17 +79,14 @@ def test_explicit_blows_up_past_its_bound_and_not_below():
     assert bound < 1 / 30 / 100  # far below the step the stable schemes take
     below = lattice_config(mass=mass, damping=damping, k=k, scale=10_000, dt=bound / 2,
                            scheme="explicit")
-    x, _, _, _ = run(below, 0.2, kick=0.05)
+    x, _, _, _ = run_lattice(below, 0.2, kick=0.05)
     assert np.isfinite(x).all()
     # Past the bound the config is refused, so build it as symplectic and step explicitly.
     past = lattice_config(mass=mass, damping=damping, k=k, scale=10_000, dt=1 / 30)
-    model, state, dyn = lattice_scene(past)
-    x, v = state.lattice.positions, state.lattice.velocities
-    x += 0.05 * 0.3 / 8 * np.random.default_rng(0).standard_normal(x.shape)
+    model, _, _ = lattice_scene(past)
+    x, _, _, _ = run_lattice(past, 2.0, kick=0.05, scheme="explicit")
     with np.errstate(all="ignore"):
-        for _ in range(60):
-            explicit_step(x, v, np.zeros_like(x), dyn, 1 / 30)
-    strain = spring_strain(x, model.lattice.springs, model.lattice.rest_length)
+        strain = spring_strain(x, model.lattice.springs, model.lattice.rest_length)
     assert not np.isfinite(strain).all() or np.abs(strain).max() > 10
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from burnsim import ffd
-from tests.lattice_helpers import lattice_config, lattice_scene
+from burnsim.scenes import lattice_config, lattice_scene
 
 
 def rest_corners(model):

@@ -1,0 +1,92 @@
+"""Small programmatic scenes shared by the benchmarks and the tests."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from burnsim.config import Experiment
+from burnsim.experiments import validate
+from burnsim.integrators import (
+    Dynamics,
+    ProjectiveSolver,
+    auto_substeps,
+    explicit_step,
+    symplectic_step,
+)
+from burnsim.model import Model, build_model
+from burnsim.sheet import dynamics
+from burnsim.state import State, initial_state
+
+#: Table 1 of the paper without V0 and Cp: mass [kg], Cdamping, Kstructure, Kshear, Kflex.
+TABLE_1 = {
+    "fig8-paper": (0.45, 1.7, 0.05, 0.05, 0.05),
+    "fig9-cloth": (1.45, 2.5, 0.3, 0.01, 0.04),
+    "fig10-hard-paper": (10.45, 1.7, 0.5, 0.01, 0.001),
+    "fig11-silk": (6.45, 2.5, 0.01, 0.01, 0.01),
+}
+
+
+def lattice_config(mass=0.45, damping=1.7, k=(0.05, 0.05, 0.05), scale=1.0, n=8, dt=1 / 30,
+                   scheme="symplectic", gravity=(0.0, 0.0, 0.0), pins=(), substeps=None,
+                   max_substeps=2000, **lattice) -> Experiment:
+    """A 0.3 m sheet with an ``n x n`` lattice that never catches fire (it starts at
+    t = 1000 s): springs ``k`` times ``scale`` [N/m], no ground."""
+    raw = {
+        "name": "lattice",
+        "steps": 10,
+        "dt": dt,
+        "sheet": {"side": 0.3, "cells": max(16, n), "material": {"V0": 1.0}},
+        "ignition": {"points": [{"x": 0.15, "y": 0.15, "time": 1000.0}]},
+        "lattice": {"nx": n, "ny": n, "mass": mass, "Cdamping": damping,
+                    "Kstructure": k[0] * scale, "Kshear": k[1] * scale, "Kflex": k[2] * scale,
+                    **lattice},
+        "integrator": {"scheme": scheme, "substeps": substeps, "max_substeps": max_substeps},
+        "environment": {"gravity": list(gravity), "pinned_edges": list(pins)},
+    }
+    return validate(raw, "lattice scene")
+
+
+def lattice_scene(config: Experiment) -> tuple[Model, State, Dynamics]:
+    """Model, state and the integrators' view of a config's lattice."""
+    model = build_model(config, np.random.default_rng(config.seed))
+    state = initial_state(model)
+    return model, state, dynamics(model.lattice, state.lattice)
+
+
+def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int = 0,
+                scheme: str | None = None):
+    """Step the bare lattice (no fire) under gravity for ``seconds`` [s].
+
+    ``kick`` displaces the free vertices by that share of the lattice spacing
+    (seeded). ``scheme`` overrides the config's integrator (so the explicit
+    scheme can be run past the step the config would refuse). Returns
+    positions, velocities, dynamics and the energy (kinetic + springs) [J] at
+    the start and after every step.
+    """
+    model, state, dyn = lattice_scene(config)
+    lattice, ls = model.lattice, state.lattice
+    x, v = ls.positions, ls.velocities
+    rng = np.random.default_rng(seed)
+    x += kick * 0.3 / lattice.nx * rng.standard_normal(x.shape) * (dyn.inverse_mass > 0)[:, None]
+    physics = lattice.physics
+    gravity = dyn.mass[:, None] * physics.gravity[None, :]
+    scheme = scheme or physics.scheme
+    solver = ls.solver or ProjectiveSolver(lattice.springs, len(x))
+    substeps = physics.substeps or auto_substeps(dyn, config.dt, physics.max_substeps)
+
+    def total():
+        length = np.linalg.norm(x[dyn.springs[:, 1]] - x[dyn.springs[:, 0]], axis=1)
+        springs = 0.5 * np.sum(dyn.stiffness * (length - dyn.rest_length) ** 2)
+        return springs + 0.5 * np.sum(dyn.mass * np.sum(v**2, axis=1))
+
+    energy = [total()]
+    with np.errstate(all="ignore"):
+        for _ in range(int(round(seconds / config.dt))):
+            if scheme == "explicit":
+                explicit_step(x, v, gravity, dyn, config.dt)
+            elif scheme == "projective":
+                solver.step(x, v, gravity, dyn, config.dt, physics.iterations)
+            else:
+                symplectic_step(x, v, gravity, dyn, config.dt, substeps)
+            energy.append(total())
+    return x, v, dyn, np.array(energy)
