@@ -251,6 +251,36 @@ class Environment(Strict):
     wind: Wind | None = Field(None, description="wind; none if unset")
 
 
+class Particles(Strict):
+    """Fire particles emitted by the burning cells (paper §4.2(1))."""
+
+    capacity: int = Field(
+        10_000, ge=1, le=1_000_000, description="pool size [1], range [1, 1e6]")
+    emission_rate: float = Field(
+        2.0, gt=0.0, le=1e4, description="particles per burning cell per second [1/s]")
+    lifetime: float = Field(1.5, gt=0.0, le=100.0, description="longest life [s]")
+    temperature: float = Field(1400.0, gt=0.0, le=1e5, description="temperature at birth [K]")
+    ambient: float = Field(293.0, gt=0.0, le=1e4, description="air temperature [K]")
+    cooling: float = Field(1.5, ge=0.0, le=1e3, description="Newton cooling rate [1/s]")
+    death_temperature: float = Field(
+        500.0, ge=0.0, le=1e5, description="a particle dies below this temperature [K]")
+    buoyancy: float = Field(
+        4.0, ge=0.0, le=1e4,
+        description="upward acceleration per relative excess temperature [m/s^2]")
+    drag: float = Field(2.0, ge=0.0, le=1e4, description="drag toward the wind [1/s]")
+    initial_speed: float = Field(
+        0.1, ge=0.0, le=100.0, description="speed along the cell normal at birth [m/s]")
+    jitter: float = Field(
+        0.05, ge=0.0, le=100.0, description="standard deviation of the birth velocity [m/s]")
+    radius: float = Field(0.003, gt=0.0, le=1.0, description="drawn radius [m]")
+    heat: Literal["exact", "binned"] = Field(
+        "exact", description="eq. (2): exact sum, or particles merged in cubes of bin_size")
+    bin_size: float | None = Field(
+        None, gt=0.0, le=1.0,
+        description="cube side for heat = binned [m]; unset = half of lattice.dmin "
+                    "(within 2% of the exact sum)")
+
+
 class Recording(Strict):
     """What a run writes to its recording."""
 
@@ -307,6 +337,7 @@ class Experiment(Strict):
     ignition: Ignition
     spread: Spread = Field(default_factory=Spread)
     lattice: Lattice | None = Field(None, description="deforming lattice; a flat sheet if unset")
+    particles: Particles | None = Field(None, description="fire particles; none if unset")
     integrator: Integrator = Field(default_factory=Integrator)
     environment: Environment = Field(default_factory=Environment)
     recording: Recording = Field(default_factory=Recording)

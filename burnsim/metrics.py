@@ -114,6 +114,23 @@ def evaluate(model: Model, state: State) -> dict[str, float]:
     return values
 
 
+def particle_count(model: Model, state: State) -> float:
+    """Live fire particles [1]."""
+    return float(np.count_nonzero(state.particles.alive))
+
+
+def particle_temperature(model: Model, state: State) -> float:
+    """Mean temperature of the live particles [K] (ambient when there are none)."""
+    pool = state.particles
+    return float(pool.temperature[pool.alive].mean()) if pool.alive.any() else (
+        model.particles.ambient)
+
+
+def heat_delivered(model: Model, state: State) -> float:
+    """Heat the lattice received in the last step, summed over its vertices (eq. 2)."""
+    return float(state.lattice.heat.sum())
+
+
 def scene_metrics(model: Model) -> dict[str, Metric]:
     """The single-valued metrics defined for this scene, by name (see also :func:`evaluate`)."""
     chosen: dict[str, Metric] = {
@@ -126,4 +143,8 @@ def scene_metrics(model: Model) -> dict[str, Metric]:
         chosen["front_radius"] = front_radius
     if model.lattice is not None:
         chosen.update(LATTICE_METRICS)
+        chosen["heat_delivered"] = heat_delivered
+    if model.particles is not None:
+        chosen["particle_count"] = particle_count
+        chosen["particle_temperature"] = particle_temperature
     return chosen

@@ -14,6 +14,7 @@ from burnsim import ignition, spread
 from burnsim.config import Experiment
 from burnsim.grid import Grid
 from burnsim.lattice import LatticeModel, build_lattice
+from burnsim.particles import ParticleModel
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,8 @@ class Model:
             t = 0, else None (the front radius is defined only then).
         frame_rate: recorded frames per simulated second [1/s].
         lattice: the deforming lattice, or None for a sheet that stays flat.
+        particles: the fire particles' constants, or None for a scene without them.
+        gravity: (3,) [m/s^2]; wind: (3,) mean wind [m/s] (zero if none).
     """
 
     grid: Grid
@@ -52,6 +55,9 @@ class Model:
     point_source: tuple[float, float] | None
     frame_rate: float
     lattice: LatticeModel | None
+    particles: ParticleModel | None
+    gravity: np.ndarray
+    wind: np.ndarray
 
 
 def _sources(config: Experiment, grid: Grid) -> list[ignition.Source]:
@@ -91,4 +97,24 @@ def build_model(config: Experiment, rng: np.random.Generator) -> Model:
         point_source=(points[0].x, points[0].y) if single else None,
         frame_rate=config.recording.frame_rate,
         lattice=None if config.lattice is None else build_lattice(config, grid),
+        particles=_particles(config),
+        gravity=np.array(config.environment.gravity, dtype=float),
+        wind=np.array(config.environment.wind.velocity if config.environment.wind else
+                      (0.0, 0.0, 0.0), dtype=float),
     )
+
+
+def _particles(config: Experiment) -> ParticleModel | None:
+    spec = config.particles
+    if spec is None:
+        return None
+    bin_size = None
+    if spec.heat == "binned":
+        dmin = config.lattice.dmin if config.lattice is not None else 0.005
+        bin_size = spec.bin_size or 0.5 * dmin
+    return ParticleModel(
+        capacity=spec.capacity, emission_rate=spec.emission_rate, lifetime=spec.lifetime,
+        temperature=spec.temperature, ambient=spec.ambient, cooling=spec.cooling,
+        death_temperature=spec.death_temperature, buoyancy=spec.buoyancy, drag=spec.drag,
+        initial_speed=spec.initial_speed, jitter=spec.jitter, radius=spec.radius,
+        bin_size=bin_size)

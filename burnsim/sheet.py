@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from burnsim import deformation, ffd, forces, heat, materials, spread
+from burnsim import deformation, ffd, forces, heat, materials, particles, spread
 from burnsim.integrators import Dynamics, auto_substeps, explicit_step, symplectic_step
 from burnsim.lattice import LatticeModel
 from burnsim.metrics import LIVE_SPRING
@@ -31,18 +31,24 @@ def burning_geometry(model: Model, state: State) -> tuple[np.ndarray, np.ndarray
 def receive_heat_and_pyrolysis(model: Model, state: State, dt: float) -> None:
     """Eqs. (2) and (3): what each vertex receives from the burning cells this step.
 
-    Without particles a burning cell heats as a point ``flame_height`` above its
-    top face; pyrolysis comes from the cell's top face (where it burns).
+    The fire particles heat the vertices when the scene has them; without
+    particles a burning cell heats as a point ``flame_height`` above its top
+    face. Pyrolysis comes from the cell's top face (where it burns).
     """
     lattice, ls = model.lattice, state.lattice
     physics = lattice.physics
     centres, normals = burning_geometry(model, state)
     top_face = heat.flame_points(centres, normals, 0.5 * physics.thickness)
-    flames = heat.flame_points(top_face, normals, physics.flame_height)
-    flames, temperature = heat.bin_sources(
-        flames, np.full(len(flames), physics.flame_temperature), physics.heat_bin)
+    if model.particles is not None:
+        ls.heat = particles.heat_to_vertices(state.particles, model.particles, ls.positions,
+                                             physics.Ct, physics.dmin, dt)
+    else:
+        flames = heat.flame_points(top_face, normals, physics.flame_height)
+        flames, temperature = heat.bin_sources(
+            flames, np.full(len(flames), physics.flame_temperature), physics.heat_bin)
+        ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct,
+                                     physics.dmin, dt)
     faces, count = heat.bin_sources(top_face, np.ones(len(top_face)), physics.heat_bin)
-    ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct, physics.dmin, dt)
     ls.pyrolysis = heat.pyrolysis_received(faces, ls.positions, physics.Cp, physics.dmin, dt,
                                            count)
 

@@ -11,6 +11,7 @@ from burnsim.cells import Cells
 from burnsim.integrators import ProjectiveSolver
 from burnsim.lattice import LatticeModel
 from burnsim.model import Model
+from burnsim.particles import Particles
 
 
 @dataclass
@@ -67,6 +68,8 @@ class State:
         slowness: (P,) float64 [s/m] current 1 / V per cell (eq. 1), inf on the border.
         next_source: index into ``model.sources`` of the next source to start.
         lattice: the lattice's evolving part, or None for a flat sheet.
+        particles: the particle pool, or None for a scene without particles.
+        rng: the run's random stream for the processes that draw (particles).
     """
 
     step: int
@@ -77,10 +80,12 @@ class State:
     slowness: np.ndarray
     next_source: int = 0
     lattice: LatticeState | None = None
+    particles: Particles | None = None
+    rng: np.random.Generator | None = None
 
 
-def initial_state(model: Model) -> State:
-    """The sheet at rest, unburnt, at t = 0."""
+def initial_state(model: Model, rng: np.random.Generator | None = None) -> State:
+    """The sheet at rest, unburnt, at t = 0; ``rng`` drives the particles (seeded)."""
     grid = model.grid
     grad2 = spread.slope_squared(model.rest_normals, model.rest_normals)
     speed = spread.spread_speed(model.base_speed, model.Cv, grad2)
@@ -92,4 +97,6 @@ def initial_state(model: Model) -> State:
         centres=grid.pad(model.rest_centres, 0.0),
         slowness=grid.pad(spread.slowness_of(speed), np.inf),
         lattice=None if model.lattice is None else LatticeState.at_rest(model.lattice),
+        particles=None if model.particles is None else Particles.empty(model.particles.capacity),
+        rng=rng if rng is not None else np.random.default_rng(0),
     )

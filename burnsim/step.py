@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from burnsim import cells, ignition, sheet, spread
+from burnsim import cells, ignition, particles, sheet, spread
 from burnsim.errors import NonFiniteStateError
 from burnsim.model import Model
 from burnsim.state import State
@@ -39,6 +39,17 @@ def check_finite(model: Model, state: State) -> None:
                 f"({int(bad.sum())} vertices); try a smaller dt or a stable integrator")
 
 
+def flames(model: Model, state: State, dt: float) -> None:
+    """Fire particles: emitted from the burning cells' top faces, moved, cooled."""
+    spec, pool = model.particles, state.particles
+    centres, normals = sheet.burning_geometry(model, state)
+    if model.lattice is not None:
+        centres = centres + 0.5 * model.lattice.physics.thickness * normals
+    particles.emit(pool, spec, centres, normals, model.grid.spacing, dt, state.rng)
+    particles.move(pool, spec, model.gravity, model.wind, dt)
+    particles.cool(pool, spec, dt)
+
+
 def step(model: Model, state: State) -> None:
     """Advance ``state`` by one time step ``model.dt``."""
     until = (state.step + 1) * model.dt  # not accumulated: no drift over many steps
@@ -48,6 +59,8 @@ def step(model: Model, state: State) -> None:
     burnt = cells.burn_out(state.cells, state.front.arrival, model.burn_duration, until)
     state.step += 1
     state.time = until
+    if model.particles is not None:
+        flames(model, state, model.dt)
     if model.lattice is not None:
         sheet.deform(model, state, ignited, burnt, model.dt)
         check_finite(model, state)

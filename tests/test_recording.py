@@ -167,3 +167,15 @@ def test_mesh_loses_the_burnt_blocks(recorded):
     assert len(last) == len(kept) < len(first)  # holes where the sheet burnt away
     colours = rows[-1]["/sheet/mesh:Mesh3D:vertex_colors"]
     assert len(colours) == len(mesh.rest_positions())
+
+
+def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):
+    path = tmp_path / "fire.rrd"
+    result = record(small_config("spread-circle", cells=24, steps=20,
+                                 extra=["particles.emission_rate=50"]), path)
+    store = open_store(path)
+    assert "/fire/particles" in read_entities(store)
+    table = store.reader("step", contents="/fire/particles").to_arrow_table()
+    last = table.slice(table.num_rows - 1).to_pylist()[0]
+    assert len(last["/fire/particles:Points3D:positions"]) == result.metrics[
+        "particle_count"][-1]

@@ -12,6 +12,8 @@ Entities (stable; the README documents them):
 - ``/lattice/vertices`` and ``/lattice/springs`` — control vertices (bottom
   layer blue, top red) and the top layer's structural springs, every frame,
   when the scene has a lattice.
+- ``/fire/particles`` — live fire particles (radius and colour by
+  temperature), every frame, when the scene has particles.
 - ``/metrics/<name>`` — every scalar metric, every frame.
 
 Timelines: ``step`` (sequence) and ``sim_time`` (duration). Wall-clock
@@ -128,6 +130,8 @@ class RerunRecorder(Recorder):
                 self._last_triangles = triangles
         if model.lattice is not None:
             self._log_lattice(state)
+        if model.particles is not None:
+            self._log_particles(model, state)
         if self.options.metrics:
             self._metric_rows.append((state.step, state.time, metrics))
             if len(self._metric_rows) >= METRIC_BATCH:
@@ -142,6 +146,17 @@ class RerunRecorder(Recorder):
         self.stream.log("/lattice/vertices", rr.Points3D(x, colors=colours, radii=0.0015))
         self.stream.log("/lattice/springs", rr.LineStrips3D(
             x[self._drawn_springs], colors=(200, 200, 200), radii=0.0005))
+
+    def _log_particles(self, model: Model, state: State) -> None:
+        """Live particles, coloured from deep red (ambient) to yellow-white (birth)."""
+        pool, spec = state.particles, model.particles
+        live = pool.alive
+        heat = np.clip((pool.temperature[live] - spec.ambient)
+                       / max(spec.temperature - spec.ambient, 1e-9), 0.0, 1.0)[:, None]
+        colour = (np.array([120, 10, 0]) + heat * np.array([135, 225, 160])).astype(np.uint8)
+        self.stream.log("/fire/particles", rr.Points3D(
+            pool.position[live].astype(np.float32), colors=colour,
+            radii=(spec.radius * (0.5 + 0.5 * heat[:, 0])).astype(np.float32)))
 
     def _send_metrics(self) -> None:
         """Send the buffered metric rows as columns (much faster than one log per value)."""

@@ -1,0 +1,121 @@
+"""Fire particles: capacity, emission rate, plume symmetry, rising, heat, determinism."""
+
+import numpy as np
+import pytest
+
+from burnsim import simulate
+from burnsim.particles import ParticleModel, Particles, cool, emit, heat_to_vertices, move
+
+
+def spec(**change):
+    values = dict(capacity=100_000, emission_rate=5.0, lifetime=2.0, temperature=1400.0,
+                  ambient=293.0, cooling=1.0, death_temperature=400.0, buoyancy=4.0, drag=2.0,
+                  initial_speed=0.1, jitter=0.05, radius=0.003, bin_size=None)
+    values.update(change)
+    return ParticleModel(**values)
+
+
+def flat_sources(count, rng):
+    centres = np.column_stack([rng.uniform(0, 0.3, (count, 2)), np.zeros(count)])
+    return centres, np.tile([0.0, 0.0, 1.0], (count, 1))
+
+
+def test_count_never_exceeds_capacity(small_config):
+    config = small_config("spread-circle", cells=32, steps=90,
+                          extra=["particles.capacity=50", "particles.emission_rate=100"])
+    result = simulate(config)
+    counts = result.metrics["particle_count"]
+    assert counts.max() == 50  # full, and never past it
+    assert (counts <= 50).all()
+
+
+def test_emission_matches_the_rate_on_average():
+    rng = np.random.default_rng(0)
+    model = spec()
+    centres, normals = flat_sources(200, rng)
+    emitted = []
+    for _ in range(400):
+        pool = Particles.empty(model.capacity)
+        emit(pool, model, centres, normals, 0.002, 0.02, rng)
+        emitted.append(pool.emitted)
+    expected = model.emission_rate * 200 * 0.02  # 20 per step
+    assert np.mean(emitted) == pytest.approx(expected, abs=3 * np.sqrt(expected / 400))
+
+
+def centred_plume(extra=()):
+    from burnsim.experiments import load_experiment
+
+    x = (32 + 0.5) / 64
+    config = load_experiment("spread-circle", ["sheet.cells=64", f"ignition.points.0.x={x}",
+                                               f"ignition.points.0.y={x}",
+                                               "particles.emission_rate=40",
+                                               *extra], steps=60)
+    return simulate(config)
+
+
+def test_plume_without_wind_is_symmetric_about_a_centred_source():
+    result = centred_plume()
+    pool = result.state.particles
+    position = pool.position[pool.alive]
+    centre = (32 + 0.5) / 64
+    assert len(position) > 500
+    np.testing.assert_allclose(position[:, :2].mean(axis=0), centre, atol=0.01)
+    left = np.count_nonzero(position[:, 0] < centre)
+    assert abs(left / len(position) - 0.5) < 0.05
+
+
+def test_particles_rise_and_wind_carries_them():
+    result = centred_plume()
+    pool = result.state.particles
+    live = pool.alive
+    assert (pool.position[live, 2] > 0).mean() > 0.95
+    assert np.corrcoef(pool.age[live], pool.position[live, 2])[0, 1] > 0.8  # older is higher
+    windy = centred_plume(["environment.wind.velocity=[1.0, 0.0, 0.0]"]).state.particles
+    still = pool.position[live, 0].mean()
+    assert windy.position[windy.alive, 0].mean() > still + 0.05
+
+
+def test_particles_cool_and_die():
+    model = spec(cooling=2.0, lifetime=10.0)
+    pool = Particles.empty(10)
+    pool.alive[:] = True
+    pool.temperature[:] = 1400.0
+    for _ in range(10):
+        cool(pool, model, 0.1)
+    expected = 293 + (1400 - 293) * np.exp(-2.0)
+    np.testing.assert_allclose(pool.temperature, expected)
+    for _ in range(10):
+        cool(pool, model, 0.1)
+    assert not pool.alive.any()  # below 400 K by t = 2 s
+
+
+def test_buoyancy_lifts_and_drag_brings_the_wind_speed():
+    model = spec(buoyancy=0.0, drag=5.0)
+    pool = Particles.empty(4)
+    pool.alive[:] = True
+    pool.temperature[:] = 293.0
+    wind = np.array([2.0, 0.0, 0.0])
+    for _ in range(200):
+        move(pool, model, np.array([0.0, 0.0, -9.81]), wind, 0.02)
+    np.testing.assert_allclose(pool.velocity, np.tile(wind, (4, 1)), atol=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_binned_heat_is_within_its_stated_error(seed):
+    rng = np.random.default_rng(seed)
+    dmin = 0.01
+    pool = Particles.empty(3000)
+    pool.alive[:] = rng.uniform(size=3000) < 0.8
+    pool.position[:] = rng.uniform(0, 0.3, (3000, 3)) * [1, 1, 0.2]
+    pool.temperature[:] = rng.uniform(400, 1400, 3000)
+    vertices = rng.uniform(0, 0.3, (578, 3)) * [1, 1, 0.02]
+    exact = heat_to_vertices(pool, spec(), vertices, 1.0, dmin, 0.03)
+    binned = heat_to_vertices(pool, spec(bin_size=dmin / 2), vertices, 1.0, dmin, 0.03)
+    assert np.max(np.abs(binned - exact) / exact) <= 0.02
+
+
+def test_same_seed_same_particles():
+    a, b = centred_plume().state.particles, centred_plume().state.particles
+    assert np.array_equal(a.position, b.position) and np.array_equal(a.alive, b.alive)
+    c = centred_plume(["seed=5"]).state.particles
+    assert not np.array_equal(a.position, c.position)
