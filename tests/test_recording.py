@@ -171,8 +171,9 @@ def test_mesh_loses_the_burnt_blocks(recorded):
 
 def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):
     path = tmp_path / "fire.rrd"
-    result = record(small_config("spread-circle", cells=24, steps=20,
+    result = record(small_config("spread-circle", cells=24, steps=60,
                                  extra=["particles.emission_rate=50"]), path)
+    assert result.metrics["particle_count"][-1] > 0
     store = open_store(path)
     assert "/fire/particles" in read_entities(store)
     table = store.reader("step", contents="/fire/particles").to_arrow_table()
