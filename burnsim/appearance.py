@@ -103,10 +103,11 @@ class DisplayMesh:
         total = sum(colours[index] for index in self.corner_cells)
         return ((total + 2) // 4).astype(np.uint8)
 
-    def positions(self, model: Model, state: State) -> np.ndarray:
-        """Vertex positions ``((D + 1)^2, 3)`` float32 [m] of the deformed sheet (FFD)."""
-        lattice = state.lattice.positions.reshape(model.lattice.grid_shape())
-        return ffd.deform(*self.weights, lattice).reshape(-1, 3).astype(np.float32)
+    def positions(self, model: Model, lattice: np.ndarray) -> np.ndarray:
+        """Vertex positions ``((D + 1)^2, 3)`` float32 [m] of the sheet that the lattice
+        positions ``(V, 3)`` [m] deform (FFD)."""
+        grid = lattice.reshape(model.lattice.grid_shape())
+        return ffd.deform(*self.weights, grid).reshape(-1, 3).astype(np.float32)
 
     def rest_positions(self) -> np.ndarray:
         """Vertex positions ``((D + 1)^2, 3)`` float32 [m] of the flat sheet at z = 0."""

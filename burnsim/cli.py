@@ -164,8 +164,27 @@ def run(
         f"output         {target if target else '(not recorded)'}",
         "final metrics:",
     ]
-    lines += [f"  {name:<22} {value:.6g}" for name, value in result.final_metrics().items()]
+    final = result.final_metrics()
+    lines += [f"  {name:<22} {value:.6g}" for name, value in final.items() if "/" not in name]
     typer.echo("\n".join(lines))
+    if any(name.startswith("melek/") for name in final):
+        typer.echo("\n" + comparison_table(final))
+
+
+COMPARED = [("strain_max", "max strain"), ("strain_mean", "mean |strain|"),
+            ("strain_p95", "95th pct |strain|"), ("overstretched", "share > 10%"),
+            ("corner_strain_max", "corner max strain"),
+            ("corner_overstretched", "corner share > 10%"),
+            ("max_out_of_plane", "max out-of-plane [m]")]
+
+
+def comparison_table(final: dict[str, float]) -> str:
+    """The end-of-run table of a comparison run: each model's strain and displacement."""
+    from burnsim.bench import format_table
+
+    rows = [[label, f"{final[f'ours/{key}']:.4g}", f"{final[f'melek/{key}']:.4g}"]
+            for key, label in COMPARED]
+    return format_table(["final", "ours", "melek"], rows)
 
 
 bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",

@@ -153,6 +153,11 @@ class Lattice(Strict):
     other value is ours to choose and each experiment file says what it chose.
     """
 
+    model: Literal["ours", "melek", "both"] = Field(
+        "ours",
+        description="deformation: ours (D turns the adjacent couples, springs carry it), "
+                    "melek (D turns the whole far side rigidly, nothing relaxes it), or both "
+                    "(one fire, two sheets: the fire follows ours; metrics and recording of each)")
     nx: int = Field(16, ge=1, le=256, description="lattice cells along x [1], range [1, 256]")
     ny: int = Field(16, ge=1, le=256, description="lattice cells along y [1], range [1, 256]")
     thickness: float = Field(

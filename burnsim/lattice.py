@@ -37,6 +37,7 @@ class Physics:
         gravity: (3,) [m/s^2]; ground: plane height [m] or None.
         wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s], drag.
         scheme, substeps, max_substeps, iterations: the integrator.
+        model: 'ours', 'melek' or 'both' (see :class:`burnsim.config.Lattice`).
     """
 
     alpha: float
@@ -64,6 +65,7 @@ class Physics:
     substeps: int | None
     max_substeps: int
     iterations: int
+    model: str
 
     @classmethod
     def of(cls, config: Experiment) -> Physics:
@@ -83,7 +85,7 @@ class Physics:
             gust_period=1.0 if wind is None else wind.gust_period,
             drag=0.0 if wind is None else wind.drag,
             scheme=integ.scheme, substeps=integ.substeps, max_substeps=integ.max_substeps,
-            iterations=integ.iterations,
+            iterations=integ.iterations, model=spec.model,
         )
 
 

@@ -7,10 +7,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from burnsim import cells
+from burnsim import cells, ffd
 from burnsim.forces import spring_strain
+from burnsim.lattice import LatticeModel
 from burnsim.model import Model
-from burnsim.state import State
+from burnsim.state import LatticeState, State
 
 Metric = Callable[[Model, State], float]
 #: Several metrics that share one computation, by name.
@@ -51,13 +52,18 @@ LIVE_SPRING = 0.5
 
 
 def strain_statistics(model: Model, state: State) -> dict[str, float]:
-    """All strain metrics of DESIGN.md from one strain evaluation [1].
+    """All strain metrics of DESIGN.md from one strain evaluation of ``state.lattice`` [1]."""
+    return lattice_strain(model.lattice, state.lattice)
+
+
+def lattice_strain(lattice: LatticeModel, ls: LatticeState) -> dict[str, float]:
+    """Strain metrics of one lattice [1].
 
     ``strain_max`` (largest strain), ``strain_mean`` and ``strain_p95`` (of the
     absolute strain), ``overstretched`` (share past 10%), and the largest strain
-    and overstretched share of the corner springs.
+    and overstretched share of the corner springs; springs of burnt material
+    (weight below LIVE_SPRING) are left out.
     """
-    lattice, ls = model.lattice, state.lattice
     strain = spring_strain(ls.positions, lattice.springs, lattice.rest_length)
     live = ls.spring_weight >= LIVE_SPRING
     every, corner = strain[live], strain[live & lattice.corner]
@@ -85,8 +91,24 @@ def kinetic_energy(model: Model, state: State) -> float:
 
 
 def _normal_displacement(model: Model, state: State) -> np.ndarray:
-    moved = model.grid.unpad(state.centres) - model.rest_centres
-    return np.sum(moved * model.rest_normals, axis=-1)
+    return normal_displacement(model, model.grid.unpad(state.centres))
+
+
+def normal_displacement(model: Model, centres: np.ndarray) -> np.ndarray:
+    """Displacement ``(N, M)`` [m] of cell centres ``(N, M, 3)`` along their rest normals."""
+    return np.sum((centres - model.rest_centres) * model.rest_normals, axis=-1)
+
+
+def comparison(model: Model, state: State) -> dict[str, float]:
+    """``ours/...`` and ``melek/...``: strain statistics and max out-of-plane of each sheet."""
+    lattice = model.lattice
+    found = {}
+    for name, ls in (("ours", state.lattice), ("melek", state.baseline)):
+        centres = ffd.deform(*lattice.centre_weights, ls.positions.reshape(lattice.grid_shape()))
+        values = lattice_strain(lattice, ls)
+        values["max_out_of_plane"] = float(np.max(np.abs(normal_displacement(model, centres))))
+        found.update({f"{name}/{key}": value for key, value in values.items()})
+    return found
 
 
 def max_out_of_plane(model: Model, state: State) -> float:
@@ -109,7 +131,9 @@ LATTICE_METRICS: dict[str, Metric] = {
 def evaluate(model: Model, state: State) -> dict[str, float]:
     """Every metric defined for the scene, by name (groups share their computation)."""
     values = {name: fn(model, state) for name, fn in scene_metrics(model).items()}
-    if model.lattice is not None:
+    if state.baseline is not None:
+        values.update(comparison(model, state))
+    elif model.lattice is not None:
         values.update(strain_statistics(model, state))
     return values
 
@@ -144,6 +168,8 @@ def scene_metrics(model: Model) -> dict[str, Metric]:
     if model.lattice is not None:
         chosen.update(LATTICE_METRICS)
         chosen["heat_delivered"] = heat_delivered
+        if model.lattice.physics.model == "both":
+            del chosen["max_out_of_plane"]  # per sheet, in comparison()
     if model.particles is not None:
         chosen["particle_count"] = particle_count
         chosen["particle_temperature"] = particle_temperature

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from burnsim import deformation, ffd, forces, heat, materials, particles, spread
+from burnsim import deformation, ffd, forces, heat, materials, melek, particles, spread
 from burnsim.integrators import Dynamics, auto_substeps, explicit_step, symplectic_step
 from burnsim.lattice import LatticeModel
 from burnsim.metrics import LIVE_SPRING
@@ -28,29 +28,32 @@ def burning_geometry(model: Model, state: State) -> tuple[np.ndarray, np.ndarray
     return state.centres[burning], normals[rows * grid.cols + cols]
 
 
-def receive_heat_and_pyrolysis(model: Model, state: State, dt: float) -> None:
-    """Eqs. (2) and (3): what each vertex receives from the burning cells this step.
+def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[LatticeState],
+                               dt: float) -> None:
+    """Eqs. (2) and (3): what each vertex of each lattice receives this step.
 
     The fire particles heat the vertices when the scene has them; without
     particles a burning cell heats as a point ``flame_height`` above its top
-    face. Pyrolysis comes from the cell's top face (where it burns).
+    face. Pyrolysis comes from the cell's top face (where it burns). Every
+    lattice (ours, and Melek's in a comparison) sees the same sources.
     """
-    lattice, ls = model.lattice, state.lattice
-    physics = lattice.physics
+    physics = model.lattice.physics
     centres, normals = burning_geometry(model, state)
     top_face = heat.flame_points(centres, normals, 0.5 * physics.thickness)
-    if model.particles is not None:
-        ls.heat = particles.heat_to_vertices(state.particles, model.particles, ls.positions,
-                                             physics.Ct, physics.dmin, dt)
-    else:
+    faces, count = heat.bin_sources(top_face, np.ones(len(top_face)), physics.heat_bin)
+    if model.particles is None:
         flames = heat.flame_points(top_face, normals, physics.flame_height)
         flames, temperature = heat.bin_sources(
             flames, np.full(len(flames), physics.flame_temperature), physics.heat_bin)
-        ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct,
-                                     physics.dmin, dt)
-    faces, count = heat.bin_sources(top_face, np.ones(len(top_face)), physics.heat_bin)
-    ls.pyrolysis = heat.pyrolysis_received(faces, ls.positions, physics.Cp, physics.dmin, dt,
-                                           count)
+    for ls in lattices:
+        if model.particles is not None:
+            ls.heat = particles.heat_to_vertices(state.particles, model.particles,
+                                                 ls.positions, physics.Ct, physics.dmin, dt)
+        else:
+            ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct,
+                                         physics.dmin, dt)
+        ls.pyrolysis = heat.pyrolysis_received(faces, ls.positions, physics.Cp, physics.dmin,
+                                               dt, count)
 
 
 def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float) -> np.ndarray:
@@ -66,22 +69,42 @@ def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float
     return total
 
 
-def crumple(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
-    """Eqs. (4)-(8): D per couple turns its neighbours; they move by the crumple
-    force's displacement over the step (in place)."""
+def rotations(lattice: LatticeModel, ls: LatticeState, dt: float) -> np.ndarray | None:
+    """Eqs. (4)-(6): D per couple (stored in ``ls.rotation``) and the line directions
+    ``(ny + 1, nx + 1)`` bool; None when nothing turns this step."""
     physics = lattice.physics
     share = materials.material_share(ls.burnt_per_area, lattice.cells_per_area)
     # Ash does not crumple: D fades with the material left at the couple.
     ls.rotation = share[:lattice.couples] * deformation.couple_deformation(
         ls.heat, ls.pyrolysis, physics.alpha, physics.beta, dt)
     if not ls.rotation.any():
-        return
+        return None
     shape = (lattice.ny + 1, lattice.nx + 1)
-    share = (ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0)).reshape(shape)
+    ignited = (ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0)).reshape(shape)
+    return deformation.axis_along_y(ignited)
+
+
+def crumple(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
+    """Eqs. (4)-(8), ours: D turns the adjacent couples; they move by the crumple
+    force's displacement over the step (in place)."""
+    along_y = rotations(lattice, ls, dt)
+    if along_y is None:
+        return
     grid_shape = lattice.grid_shape()
     moved = deformation.crumple_displacements(
-        ls.positions.reshape(grid_shape), ls.rotation.reshape(shape),
-        deformation.axis_along_y(share), ls.mass.reshape(grid_shape[:3]))
+        ls.positions.reshape(grid_shape), ls.rotation.reshape(grid_shape[1:3]), along_y,
+        ls.mass.reshape(grid_shape[:3]))
+    ls.positions += np.where(lattice.pinned[:, None], 0.0, moved.reshape(-1, 3))
+
+
+def melek_turn(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
+    """The Melek baseline: D turns the whole far side of every line rigidly (in place)."""
+    along_y = rotations(lattice, ls, dt)
+    if along_y is None:
+        return
+    grid_shape = lattice.grid_shape()
+    moved = melek.far_side_displacements(ls.positions.reshape(grid_shape),
+                                         ls.rotation.reshape(grid_shape[1:3]), along_y)
     ls.positions += np.where(lattice.pinned[:, None], 0.0, moved.reshape(-1, 3))
 
 
@@ -142,18 +165,36 @@ def embed_sheet(model: Model, state: State) -> None:
     model.grid.unpad(state.slowness)[...] = spread.slowness_of(speed)
 
 
-def deform(model: Model, state: State, ignited: np.ndarray, burnt: np.ndarray,
-           dt: float) -> None:
-    """The lattice's part of one step, after the fire has moved."""
-    lattice, ls = model.lattice, state.lattice
-    materials.count_in_areas(ls.ignited_per_area, lattice.area_of_cell, lattice.area_weight,
-                             ignited)
-    materials.count_in_areas(ls.burnt_per_area, lattice.area_of_cell, lattice.area_weight,
-                             burnt)
-    receive_heat_and_pyrolysis(model, state, dt)
+def step_ours(lattice: LatticeModel, ls: LatticeState, time: float, dt: float) -> None:
+    """Ours: crumple, forces, material loss, integration, plastic flow."""
     crumple(lattice, ls, dt)
-    external = outer_forces(lattice, ls, state.time, dt)
+    external = outer_forces(lattice, ls, time, dt)
     lose_material(lattice, ls, dt)
     integrate(lattice, ls, external, dt)
     keep_curls(lattice, ls, dt)
+
+
+def step_melek(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
+    """Melek's: rigid turns of the far sides, nothing else (material loss for the metrics)."""
+    melek_turn(lattice, ls, dt)
+    lose_material(lattice, ls, dt)
+
+
+def deform(model: Model, state: State, ignited: np.ndarray, burnt: np.ndarray,
+           dt: float) -> None:
+    """The lattices' part of one step, after the fire has moved."""
+    lattice = model.lattice
+    lattices = [ls for ls in (state.lattice, state.baseline) if ls is not None]
+    for ls in lattices:
+        materials.count_in_areas(ls.ignited_per_area, lattice.area_of_cell,
+                                 lattice.area_weight, ignited)
+        materials.count_in_areas(ls.burnt_per_area, lattice.area_of_cell,
+                                 lattice.area_weight, burnt)
+    receive_heat_and_pyrolysis(model, state, lattices, dt)
+    if lattice.physics.model == "melek":
+        step_melek(lattice, state.lattice, dt)
+    else:
+        step_ours(lattice, state.lattice, state.time, dt)
+    if state.baseline is not None:
+        step_melek(lattice, state.baseline, dt)
     embed_sheet(model, state)

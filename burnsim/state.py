@@ -67,7 +67,10 @@ class State:
         centres: (P, 3) float64 [m] current cell centres, padded flat.
         slowness: (P,) float64 [s/m] current 1 / V per cell (eq. 1), inf on the border.
         next_source: index into ``model.sources`` of the next source to start.
-        lattice: the lattice's evolving part, or None for a flat sheet.
+        lattice: the lattice's evolving part, or None for a flat sheet; the fire
+            follows it.
+        baseline: the Melek lattice stepped beside ours on the same fire, in a
+            comparison run (``lattice.model = both``), else None.
         particles: the particle pool, or None for a scene without particles.
         rng: the run's random stream for the processes that draw (particles).
     """
@@ -80,6 +83,7 @@ class State:
     slowness: np.ndarray
     next_source: int = 0
     lattice: LatticeState | None = None
+    baseline: LatticeState | None = None
     particles: Particles | None = None
     rng: np.random.Generator | None = None
 
@@ -97,6 +101,8 @@ def initial_state(model: Model, rng: np.random.Generator | None = None) -> State
         centres=grid.pad(model.rest_centres, 0.0),
         slowness=grid.pad(spread.slowness_of(speed), np.inf),
         lattice=None if model.lattice is None else LatticeState.at_rest(model.lattice),
+        baseline=(LatticeState.at_rest(model.lattice) if model.lattice is not None
+                  and model.lattice.physics.model == "both" else None),
         particles=None if model.particles is None else Particles.empty(model.particles.capacity),
         rng=rng if rng is not None else np.random.default_rng(0),
     )

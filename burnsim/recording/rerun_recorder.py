@@ -16,6 +16,11 @@ Entities (stable; the README documents them):
   temperature), every frame, when the scene has particles.
 - ``/metrics/<name>`` — every scalar metric, every frame.
 
+A comparison run (``lattice.model = both``) records each sheet under its
+model: ``/ours/sheet/mesh``, ``/ours/lattice/...``, ``/melek/sheet/mesh``,
+``/melek/lattice/...``, and the strain of each as ``/metrics/ours/...`` and
+``/metrics/melek/...``, with a blueprint that shows them side by side.
+
 Timelines: ``step`` (sequence) and ``sim_time`` (duration). Wall-clock
 ``log_time`` is off, so the same config and seed give the same file
 contents. Properties: experiment, config (JSON), config hash, seed, and
@@ -44,6 +49,34 @@ APPLICATION_ID = "burnsim"
 PROPERTIES = "burnsim"
 METRIC_BATCH = 64  # frames of metrics buffered before they are sent as columns
 STATE_COLOURS = {0: (236, 228, 205), 1: (255, 120, 0), 2: (40, 40, 40)}
+
+
+def sheets(model: Model) -> list[tuple[str, str]]:
+    """The recorded sheets: (entity prefix, which lattice state) pairs.
+
+    One sheet at ``/sheet/mesh`` and ``/lattice/...``; a comparison run
+    (``lattice.model = both``) records ``/ours/...`` and ``/melek/...``.
+    """
+    if model.lattice is not None and model.lattice.physics.model == "both":
+        return [("/ours", "lattice"), ("/melek", "baseline")]
+    return [("", "lattice")]
+
+
+def comparison_blueprint() -> rrb.Blueprint:
+    """Side by side: the cells, the two sheets, and both models' strain in one plot."""
+    strain = [f"/metrics/{name}/{key}" for name in ("ours", "melek")
+              for key in ("strain_max", "corner_strain_max", "overstretched")]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial2DView(name="cells", origin="/sheet/cells"),
+            rrb.Spatial3DView(name="ours", origin="/ours", contents=["/ours/**", "/fire/**"]),
+            rrb.Spatial3DView(name="melek", origin="/melek",
+                              contents=["/melek/**", "/fire/**"]),
+            rrb.TimeSeriesView(name="strain", origin="/metrics", contents=strain),
+            column_shares=[1, 2, 2, 1],
+        ),
+        collapse_panels=False,
+    )
 
 
 def blueprint() -> rrb.Blueprint:
@@ -82,7 +115,8 @@ class RerunRecorder(Recorder):
                                     f"{run.config_hash}")
         stream.set_log_time_enabled(False)
         try:
-            stream.save(self.path, default_blueprint=blueprint())
+            layout = comparison_blueprint() if len(sheets(model)) > 1 else blueprint()
+            stream.save(self.path, default_blueprint=layout)
         except Exception as exc:  # rerun raises its own error types for unwritable paths
             raise BurnsimError(f"cannot write recording {self.path}: {exc}") from None
         stream.send_property(PROPERTIES, rr.AnyValues(
@@ -101,6 +135,7 @@ class RerunRecorder(Recorder):
             if model.lattice is None:
                 stream.log("/sheet/mesh", rr.Mesh3D.from_fields(
                     vertex_positions=self.mesh.rest_positions()), static=True)
+        self._sheets = sheets(model)
         if model.lattice is not None:
             lattice = model.lattice
             top = lattice.springs[:, 0] >= lattice.couples
@@ -121,15 +156,18 @@ class RerunRecorder(Recorder):
             # Burnt blocks never come back, so the kept set changes iff its size does.
             changed = (self._last_triangles is None
                        or triangles.shape != self._last_triangles.shape)
-            stream.log("/sheet/mesh", rr.Mesh3D.from_fields(
-                vertex_positions=(self.mesh.positions(model, state)
-                                  if model.lattice is not None else None),
-                vertex_colors=self.mesh.vertex_colours(model, state),
-                triangle_indices=triangles if changed else None))
+            colours = self.mesh.vertex_colours(model, state)
+            for prefix, which in self._sheets:
+                lattice = getattr(state, which)
+                stream.log(f"{prefix}/sheet/mesh", rr.Mesh3D.from_fields(
+                    vertex_positions=(self.mesh.positions(model, lattice.positions)
+                                      if lattice is not None else None),
+                    vertex_colors=colours, triangle_indices=triangles if changed else None))
             if changed:
                 self._last_triangles = triangles
         if model.lattice is not None:
-            self._log_lattice(state)
+            for prefix, which in self._sheets:
+                self._log_lattice(prefix, getattr(state, which).positions)
         if model.particles is not None:
             self._log_particles(model, state)
         if self.options.metrics:
@@ -138,13 +176,14 @@ class RerunRecorder(Recorder):
                 self._send_metrics()
         self._last_state = (model, state)
 
-    def _log_lattice(self, state: State) -> None:
+    def _log_lattice(self, prefix: str, positions: np.ndarray) -> None:
         """Control vertices (coloured by layer) and the top layer's structural springs."""
-        x = state.lattice.positions.astype(np.float32)
+        x = positions.astype(np.float32)
         half = len(x) // 2
         colours = np.repeat(np.array([[90, 140, 255], [255, 80, 60]], np.uint8), half, axis=0)
-        self.stream.log("/lattice/vertices", rr.Points3D(x, colors=colours, radii=0.0015))
-        self.stream.log("/lattice/springs", rr.LineStrips3D(
+        self.stream.log(f"{prefix}/lattice/vertices", rr.Points3D(x, colors=colours,
+                                                                  radii=0.0015))
+        self.stream.log(f"{prefix}/lattice/springs", rr.LineStrips3D(
             x[self._drawn_springs], colors=(200, 200, 200), radii=0.0005))
 
     def _log_particles(self, model: Model, state: State) -> None:
