@@ -145,8 +145,11 @@ def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt:
 
 
 def keep_curls(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
-    """Plastic flow of the springs in areas that caught fire."""
-    share = np.tile(ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0), 2)
+    """Plastic flow of the springs in areas that caught fire or are turning (pyrolysis
+    changes the material where the heat bends it)."""
+    ignited = ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0)
+    turning = np.abs(ls.rotation) / (deformation.MAX_ROTATION_RATE * dt)
+    share = np.tile(np.clip(np.maximum(ignited, turning), 0.0, 1.0), 2)
     plastic = np.maximum(share[lattice.springs[:, 0]], share[lattice.springs[:, 1]])
     length = np.linalg.norm(ls.positions[lattice.springs[:, 1]]
                             - ls.positions[lattice.springs[:, 0]], axis=1)
