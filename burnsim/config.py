@@ -240,7 +240,7 @@ class Wind(Strict):
         description="normal drag coefficient [kg/m^3]: F = drag A ((w - v).n) |(w - v).n| n")
 
 
-Edge = Literal["top", "bottom", "left", "right"]
+Edge = Literal["top", "bottom", "left", "right", "corners"]
 
 
 class Environment(Strict):
@@ -252,7 +252,8 @@ class Environment(Strict):
         description="height z of a ground plane the sheet rests on [m]; none if unset")
     pinned_edges: list[Edge] = Field(
         default_factory=list,
-        description="lattice edges held in place: top (y = side), bottom (y = 0), left, right")
+        description="lattice edges held in place: top (y = side), bottom (y = 0), left, right, "
+                    "or corners (the four corner couples)")
     wind: Wind | None = Field(None, description="wind; none if unset")
 
 

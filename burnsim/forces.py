@@ -116,7 +116,8 @@ def limit_stretch(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray, l
     """Provot's deformation constraint: shorten springs strained past ``limit`` (in place).
 
     Each pass moves both ends of every over-stretched spring toward each other,
-    split by inverse mass (pinned vertices do not move).
+    split by inverse mass (pinned vertices do not move), averaged over the
+    springs that pull a vertex.
     """
     count = len(x)
     w0, w1 = inverse_mass[springs[:, 0]], inverse_mass[springs[:, 1]]
@@ -131,5 +132,9 @@ def limit_stretch(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray, l
             return
         direction = delta[over] / length[over, None]
         amount = excess[over, None] * direction / share[over, None]
-        x += scatter(springs[over, 0], amount * w0[over, None], count)
-        x -= scatter(springs[over, 1], amount * w1[over, None], count)
+        # Jacobi projection averaged per vertex: a vertex held by many springs moves by
+        # the mean of their corrections, not the sum (the sum overshoots and diverges).
+        ends = np.concatenate([springs[over, 0], springs[over, 1]])
+        held = np.maximum(np.bincount(ends, minlength=count), 1)[:, None]
+        x += scatter(springs[over, 0], amount * w0[over, None], count) / held
+        x -= scatter(springs[over, 1], amount * w1[over, None], count) / held

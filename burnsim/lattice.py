@@ -214,6 +214,9 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     vertex_area = np.tile(side * side * cells_per_area / grid.size, 2)
     pinned = np.zeros((2, ny + 1, nx + 1), bool)
     for edge in config.environment.pinned_edges:
+        if edge == "corners":
+            pinned[:, ::ny, ::nx] = True
+            continue
         {"bottom": pinned[:, 0, :], "top": pinned[:, -1, :],
          "left": pinned[:, :, 0], "right": pinned[:, :, -1]}[edge][...] = True
     quarter = side / 4
