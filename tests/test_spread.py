@@ -2,25 +2,20 @@
 
 import numpy as np
 import pytest
-import skfmm
 from scipy import ndimage
 
-from burnsim import simulate
+from burnsim import bench, simulate
 from burnsim.cells import BURNING, BURNT, UNBURNT, fringe
 from burnsim.spread import arrival_times, base_speed, slope_squared, spread_speed
 
-SPEED = 0.5  # m/s
+SPEED = bench.SPEED  # m/s
 
 
 def point_source(n: int):
-    """Flat unit sheet, uniform speed, one source cell at the centre; exact times and mask."""
-    h = 1.0 / n
-    centre = n // 2
-    ignited = np.zeros((n, n), bool)
-    ignited[centre, centre] = True
-    rows, cols = np.mgrid[0:n, 0:n]
-    distance = np.hypot(rows - centre, cols - centre) * h
-    return h, ignited, distance, distance >= 0.1
+    """Flat unit sheet, uniform speed, one source cell at the centre: h, source, distance,
+    and the cells at least 0.1 L from the source."""
+    ignited, exact, h, far = bench.point_source_case(n)
+    return h, ignited, exact * SPEED, far
 
 
 def max_relative_error(times, exact, mask):
@@ -28,15 +23,7 @@ def max_relative_error(times, exact, mask):
 
 
 def flat_error(n: int, method: str) -> float:
-    h, ignited, distance, far = point_source(n)
-    times = arrival_times(np.full((n, n), SPEED), ignited, h, method=method)
-    return max_relative_error(times, distance / SPEED, far)
-
-
-def skfmm_error(n: int) -> float:
-    h, _, distance, far = point_source(n)
-    times = skfmm.travel_time(distance - 0.5 * h, np.full((n, n), SPEED), dx=h, order=2)
-    return max_relative_error(np.asarray(times) + 0.5 * h / SPEED, distance / SPEED, far)
+    return bench.spread_accuracy(n, method).max_error
 
 
 def test_moore_reproduces_the_octagon_metric():
@@ -54,7 +41,7 @@ def test_eikonal_converges_and_beats_scikit_fmm():
     assert errors[512] <= 0.006
     assert errors[512] < errors[256] < errors[128]
     for n in (256, 512):
-        assert errors[n] <= skfmm_error(n)
+        assert errors[n] <= flat_error(n, "skfmm")  # scikit-fmm's order-2 travel time
 
 
 def test_eikonal_follows_a_sheet_bent_into_a_cylinder():
