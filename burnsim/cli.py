@@ -259,6 +259,22 @@ def bench_integrators(
     typer.echo(bench.format_table(["set", "springs"] + [name for name, _, _ in schemes], rows))
 
 
+@bench_app.command("particles")
+def bench_particles() -> None:
+    """ms per particle step with eq. (2) onto a 17x17x2 lattice, exact and binned."""
+    from burnsim import bench
+
+    rows = []
+    for count in (500, 2_000, 10_000):
+        exact_ms, _ = bench.particle_heat_timing(count, binned=False)
+        binned_ms, error = bench.particle_heat_timing(count, binned=True)
+        rows.append([str(count), f"{exact_ms:.2f}", f"{binned_ms:.2f}", f"{100 * error:.2f}%"])
+    typer.echo("particles moved, cooled and heating a 17x17x2 lattice (eq. 2), dmin = 0.01 m, "
+               "bins of dmin / 2")
+    typer.echo(bench.format_table(["particles", "exact ms/step", "binned ms/step",
+                                   "binned max error"], rows))
+
+
 @app.command()
 def inspect(
     recording: Annotated[Path, typer.Argument(help="a .rrd file written by burnsim run")],

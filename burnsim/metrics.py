@@ -91,7 +91,9 @@ def kinetic_energy(model: Model, state: State) -> float:
 
 
 def _normal_displacement(model: Model, state: State) -> np.ndarray:
-    return normal_displacement(model, model.grid.unpad(state.centres))
+    """Normal displacement of the cells still on the sheet (burnt ones have left it)."""
+    present = model.grid.unpad(state.cells.state) != cells.BURNT
+    return normal_displacement(model, model.grid.unpad(state.centres))[present]
 
 
 def normal_displacement(model: Model, centres: np.ndarray) -> np.ndarray:
@@ -106,19 +108,26 @@ def comparison(model: Model, state: State) -> dict[str, float]:
     for name, ls in (("ours", state.lattice), ("melek", state.baseline)):
         centres = ffd.deform(*lattice.centre_weights, ls.positions.reshape(lattice.grid_shape()))
         values = lattice_strain(lattice, ls)
-        values["max_out_of_plane"] = float(np.max(np.abs(normal_displacement(model, centres))))
+        present = model.grid.unpad(state.cells.state) != cells.BURNT
+        moved = np.abs(normal_displacement(model, centres))[present]
+        values["max_out_of_plane"] = _or_zero(moved, np.max)
         found.update({f"{name}/{key}": value for key, value in values.items()})
     return found
 
 
 def max_out_of_plane(model: Model, state: State) -> float:
-    """Largest displacement of a cell centre along its rest normal, either way [m]."""
-    return float(np.max(np.abs(_normal_displacement(model, state))))
+    """Largest displacement of a cell centre along its rest normal, either way [m]
+    (cells not burnt; 0 once all have burnt)."""
+    return _or_zero(np.abs(_normal_displacement(model, state)), np.max)
 
 
 def mean_height(model: Model, state: State) -> float:
-    """Mean displacement of the cell centres along the rest normal [m]."""
-    return float(np.mean(_normal_displacement(model, state)))
+    """Mean displacement of the cell centres along the rest normal [m] (cells not burnt)."""
+    return _or_zero(_normal_displacement(model, state), np.mean)
+
+
+def _or_zero(values: np.ndarray, reduce: Callable[[np.ndarray], float]) -> float:
+    return float(reduce(values)) if values.size else 0.0
 
 
 LATTICE_METRICS: dict[str, Metric] = {
