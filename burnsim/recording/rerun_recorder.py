@@ -89,7 +89,15 @@ def blueprint() -> rrb.Blueprint:
             ),
             rrb.Spatial3DView(name="sheet", origin="/",
                               contents=["/sheet/mesh", "/lattice/**", "/fire/**"]),
-            rrb.TimeSeriesView(name="metrics", origin="/metrics"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(name="fire", origin="/metrics", contents=[
+                    f"/metrics/{name}" for name in ("burnt_fraction", "burning_fraction",
+                                                    "ignited_fraction")]),
+                rrb.TimeSeriesView(name="sheet", origin="/metrics", contents=[
+                    f"/metrics/{name}" for name in ("strain_max", "strain_p95",
+                                                    "overstretched", "max_out_of_plane",
+                                                    "mean_height")]),
+            ),
             column_shares=[1, 2, 1],
         ),
         collapse_panels=False,
