@@ -182,3 +182,32 @@ def test_grainy_fronts_are_ragged_but_reproducible(small_config):
     arrival = [r.model.grid.unpad(r.state.front.arrival) for r in (a, b, c)]
     assert np.array_equal(arrival[0], arrival[1])
     assert not np.array_equal(arrival[0], arrival[2])
+
+
+def test_mask_image_ignites_its_white_pixels(tmp_path, small_config):
+    from PIL import Image
+
+    image = np.zeros((20, 40), np.uint8)
+    image[:5, 30:] = 255  # top-right corner of the picture = far right corner of the sheet
+    path = tmp_path / "mask.png"
+    Image.fromarray(image).save(path)
+    config = small_config("spread-circle", cells=32, steps=2, extra=[
+        "ignition.points=[]", f"ignition.masks=[{{path = '{path}', time = 0.0}}]"])
+    result = simulate(config)
+    mask = result.model.sources[0].mask
+    assert mask[-1, -1] and not mask[0, 0]  # image top row -> largest y
+    rows, cols = np.nonzero(mask)
+    assert rows.min() >= 32 * 3 // 4 - 1 and cols.min() >= 32 * 3 // 4 - 1
+    ignited = result.model.grid.unpad(result.state.front.ignited)
+    assert ignited[mask].all() and not ignited[:16, :16].any()
+
+
+def test_unreadable_mask_is_a_clear_error(tmp_path, small_config):
+    from burnsim.errors import BurnsimError
+
+    bad = tmp_path / "mask.png"
+    bad.write_text("not an image")
+    config = small_config("spread-circle", cells=16, steps=1, extra=[
+        "ignition.points=[]", f"ignition.masks=[{{path = '{bad}'}}]"])
+    with pytest.raises(BurnsimError, match="not an image"):
+        simulate(config)
