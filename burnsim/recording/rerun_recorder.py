@@ -11,7 +11,8 @@ Entities (stable; the README documents them):
   removed; positions every frame when a lattice deforms it, else once.
 - ``/lattice/vertices`` and ``/lattice/springs`` — control vertices (bottom
   layer blue, top red) and the top layer's structural springs, every frame,
-  when the scene has a lattice.
+  when the scene has a lattice; only material that is left (springs with at
+  least half their stiffness, and the vertices they hold).
 - ``/fire/particles`` — live fire particles (radius and colour by
   temperature), every frame, when the scene has particles.
 - ``/metrics/<name>`` — every scalar metric, every frame.
@@ -41,9 +42,10 @@ from burnsim.cells import STATE_NAMES
 from burnsim.config import Experiment
 from burnsim.errors import BurnsimError
 from burnsim.lattice import STRUCTURAL
+from burnsim.metrics import LIVE_SPRING
 from burnsim.model import Model
 from burnsim.recording.base import Recorder, RunInfo
-from burnsim.state import State
+from burnsim.state import LatticeState, State
 
 APPLICATION_ID = "burnsim"
 PROPERTIES = "burnsim"
@@ -132,6 +134,10 @@ class RerunRecorder(Recorder):
             seed=run.seed, burnsim_version=run.burnsim_version, rerun_version=rr.__version__,
         ))
         self.stream = stream
+        # The 3D views put "up" against gravity: +y for a hanging sheet, else +z.
+        hanging = abs(model.gravity[1]) > abs(model.gravity[2])
+        stream.log("/", rr.ViewCoordinates.RIGHT_HAND_Y_UP if hanging
+                   else rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         if self.options.cells:
             stream.log("/sheet/cells", rr.AnnotationContext(
                 [rr.AnnotationInfo(id=k, label=name, color=STATE_COLOURS[k])
@@ -147,7 +153,8 @@ class RerunRecorder(Recorder):
         if model.lattice is not None:
             lattice = model.lattice
             top = lattice.springs[:, 0] >= lattice.couples
-            self._drawn_springs = lattice.springs[(lattice.kind == STRUCTURAL) & top]
+            self._drawn_index = np.flatnonzero((lattice.kind == STRUCTURAL) & top)
+            self._drawn_springs = lattice.springs[self._drawn_index]
 
     def frame(self, model: Model, state: State, metrics: dict[str, float]) -> None:
         stream = self.stream
@@ -175,7 +182,7 @@ class RerunRecorder(Recorder):
                 self._last_triangles = triangles
         if model.lattice is not None:
             for prefix, which in self._sheets:
-                self._log_lattice(prefix, getattr(state, which).positions)
+                self._log_lattice(model, prefix, getattr(state, which))
         if model.particles is not None:
             self._log_particles(model, state)
         if self.options.metrics:
@@ -184,15 +191,20 @@ class RerunRecorder(Recorder):
                 self._send_metrics()
         self._last_state = (model, state)
 
-    def _log_lattice(self, prefix: str, positions: np.ndarray) -> None:
-        """Control vertices (coloured by layer) and the top layer's structural springs."""
-        x = positions.astype(np.float32)
+    def _log_lattice(self, model: Model, prefix: str, lattice: LatticeState) -> None:
+        """Control vertices (coloured by layer) and the top layer's structural springs,
+        of the material that is left (burnt-away pieces fall or blow out of the view)."""
+        x = lattice.positions.astype(np.float32)
         half = len(x) // 2
         colours = np.repeat(np.array([[90, 140, 255], [255, 80, 60]], np.uint8), half, axis=0)
-        self.stream.log(f"{prefix}/lattice/vertices", rr.Points3D(x, colors=colours,
-                                                                  radii=0.0015))
+        live = lattice.spring_weight >= LIVE_SPRING
+        held = np.zeros(len(x), bool)
+        held[model.lattice.springs[live].ravel()] = True
+        self.stream.log(f"{prefix}/lattice/vertices", rr.Points3D(
+            x[held], colors=colours[held], radii=0.0015))
+        drawn = self._drawn_springs[live[self._drawn_index]]
         self.stream.log(f"{prefix}/lattice/springs", rr.LineStrips3D(
-            x[self._drawn_springs], colors=(200, 200, 200), radii=0.0005))
+            x[drawn], colors=(200, 200, 200), radii=0.0005))
 
     def _log_particles(self, model: Model, state: State) -> None:
         """Live particles, coloured from deep red (ambient) to yellow-white (birth)."""
