@@ -174,6 +174,10 @@ class RerunRecorder(Recorder):
             colours = self.mesh.vertex_colours(model, state)
             for prefix, which in self._sheets:
                 lattice = getattr(state, which)
+                if len(triangles) == 0:  # all burnt: the viewer refuses a mesh of no triangles
+                    if changed:
+                        stream.log(f"{prefix}/sheet/mesh", rr.Clear(recursive=False))
+                    continue
                 stream.log(f"{prefix}/sheet/mesh", rr.Mesh3D.from_fields(
                     vertex_positions=(self.mesh.positions(model, lattice.positions)
                                       if lattice is not None else None),
