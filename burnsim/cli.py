@@ -203,6 +203,11 @@ def bench_spread(
     """Front solvers on the flat point source: max relative error and time; ms per step."""
     from burnsim import bench
 
+    for n in [*(cells or []), *(step_cells or [])]:
+        if not 8 <= n <= 4096:
+            raise fail(f"--cells / --step-cells = {n}: allowed range is [8, 4096]")
+    if not 0 < seconds <= 3600:
+        raise fail(f"--seconds = {seconds}: allowed range is (0, 3600]")
     methods = ["von_neumann", "moore", "eikonal"]
     try:
         import skfmm  # noqa: F401
@@ -236,6 +241,8 @@ def bench_integrators(
     from burnsim import bench
     from burnsim.scenes import TABLE_1
 
+    if not 0 < scale <= 1e6:
+        raise fail(f"--scale = {scale}: allowed range is (0, 1e6]")
     rows = []
     for n in (16, 32):
         for scheme in ("explicit", "symplectic", "projective"):

@@ -20,12 +20,8 @@ from burnsim.state import LatticeState, State
 
 def burning_geometry(model: Model, state: State) -> tuple[np.ndarray, np.ndarray]:
     """Centres (K, 3) [m] and unit normals (K, 3) of the burning cells."""
-    grid = model.grid
     burning = state.cells.burning
-    centres_2d = grid.unpad(state.centres)
-    normals = spread.cell_normals(centres_2d).reshape(-1, 3)
-    rows, cols = grid.from_padded_index(burning)
-    return state.centres[burning], normals[rows * grid.cols + cols]
+    return state.centres[burning], state.normals[burning]
 
 
 def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[LatticeState],
@@ -163,7 +159,9 @@ def embed_sheet(model: Model, state: State) -> None:
     centres = ffd.deform(*lattice.centre_weights, state.lattice.positions.reshape(
         lattice.grid_shape()))
     model.grid.unpad(state.centres)[...] = centres
-    grad2 = spread.slope_squared(spread.cell_normals(centres), model.rest_normals)
+    normals = spread.cell_normals(centres)
+    model.grid.unpad(state.normals)[...] = normals
+    grad2 = spread.slope_squared(normals, model.rest_normals)
     speed = spread.spread_speed(model.base_speed, model.Cv, grad2)
     model.grid.unpad(state.slowness)[...] = spread.slowness_of(speed)
 

@@ -65,6 +65,7 @@ class State:
         front: arrival times, ignited cells and band (padded flat).
         cells: cell states (padded flat).
         centres: (P, 3) float64 [m] current cell centres, padded flat.
+        normals: (P, 3) float64 current unit cell normals, padded flat.
         slowness: (P,) float64 [s/m] current 1 / V per cell (eq. 1), inf on the border.
         next_source: index into ``model.sources`` of the next source to start.
         lattice: the lattice's evolving part, or None for a flat sheet; the fire
@@ -80,6 +81,7 @@ class State:
     front: spread.Front
     cells: Cells
     centres: np.ndarray
+    normals: np.ndarray
     slowness: np.ndarray
     next_source: int = 0
     lattice: LatticeState | None = None
@@ -99,6 +101,7 @@ def initial_state(model: Model, rng: np.random.Generator | None = None) -> State
         front=spread.Front.empty(grid),
         cells=Cells.unburnt(grid),
         centres=grid.pad(model.rest_centres, 0.0),
+        normals=grid.pad(model.rest_normals, 0.0),
         slowness=grid.pad(spread.slowness_of(speed), np.inf),
         lattice=None if model.lattice is None else LatticeState.at_rest(model.lattice),
         baseline=(LatticeState.at_rest(model.lattice) if model.lattice is not None

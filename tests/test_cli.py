@@ -100,3 +100,11 @@ def test_console_script_exits_2_without_traceback(args):
     assert done.returncode == 2
     assert done.stderr.startswith("error: ")
     assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["bench", "spread", "--cells", "2"], "allowed range is [8, 4096]"),
+    (["bench", "integrators", "--scale", "-1"], "--scale = -1.0"),
+])
+def test_bench_refuses_bad_options(args, needle):
+    assert_user_error(invoke(*args), needle)
