@@ -141,7 +141,7 @@ def particle_heat_timing(count: int, binned: bool, dmin: float = 0.01,
     spec = ParticleModel(capacity=count, emission_rate=1.0, lifetime=1e9, temperature=1400.0,
                          ambient=293.0, cooling=1.0, death_temperature=0.0, buoyancy=4.0,
                          drag=2.0, initial_speed=0.1, jitter=0.05, radius=0.003,
-                         bin_size=0.5 * dmin if binned else None)
+                         bin_size=0.03 if binned else None)
     pool = Particles.empty(count)
     pool.alive[:] = True
     pool.position[:] = rng.uniform(0, 1, (count, 3)) * [0.3, 0.3, 0.15]

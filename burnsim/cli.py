@@ -276,8 +276,8 @@ def bench_particles() -> None:
         exact_ms, _ = bench.particle_heat_timing(count, binned=False)
         binned_ms, error = bench.particle_heat_timing(count, binned=True)
         rows.append([str(count), f"{exact_ms:.2f}", f"{binned_ms:.2f}", f"{100 * error:.2f}%"])
-    typer.echo("particles moved, cooled and heating a 17x17x2 lattice (eq. 2), dmin = 0.01 m, "
-               "bins of dmin / 2")
+    typer.echo("particles moved, cooled and heating a 17x17x2 lattice (eq. 2), dmin = 0.01 m; "
+               "binned: exact within 6 cm, 3 cm cubes beyond")
     typer.echo(bench.format_table(["particles", "exact ms/step", "binned ms/step",
                                    "binned max error"], rows))
 

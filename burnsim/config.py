@@ -280,11 +280,10 @@ class Particles(Strict):
         0.05, ge=0.0, le=100.0, description="standard deviation of the birth velocity [m/s]")
     radius: float = Field(0.003, gt=0.0, le=1.0, description="drawn radius [m]")
     heat: Literal["exact", "binned"] = Field(
-        "exact", description="eq. (2): exact sum, or particles merged in cubes of bin_size")
+        "exact", description="eq. (2): exact sum, or exact near each vertex and cube "
+                             "aggregates of bin_size far from it (within 1%)")
     bin_size: float | None = Field(
-        None, gt=0.0, le=1.0,
-        description="cube side for heat = binned [m]; unset = half of lattice.dmin "
-                    "(within 2% of the exact sum)")
+        None, gt=0.0, le=1.0, description="cube side for heat = binned [m]; unset = 0.03")
 
 
 class Recording(Strict):

@@ -68,3 +68,45 @@ def bin_sources(points: np.ndarray, strength: np.ndarray,
 def flame_points(centres: np.ndarray, normals: np.ndarray, height: float) -> np.ndarray:
     """Points ``height`` [m] above cells along their normals: (K, 3) [m]."""
     return centres + height * normals
+
+
+def near_far_heat(sources: np.ndarray, temperature: np.ndarray, vertices: np.ndarray,
+                  Ct: float, dmin: float, dt: float, size: float,
+                  reach: float = 2.0) -> np.ndarray:
+    """Eq. (2) with a two-level sum: exact near a vertex, cube aggregates far from it.
+
+    Sources are grouped in cubes of side ``size`` [m]; a cube whose centre is at
+    least ``reach * size`` from a vertex acts as one source of its summed
+    temperature at its temperature-weighted centre, the others are summed
+    exactly. The far error of a cube of radius ``r <= 0.87 size`` seen from
+    ``d >= reach * size`` is of order ``(r / d)^2``, and near cubes dominate a
+    ``1 / d^2`` sum, so the total stays within 1% for ``reach = 2`` (measured on
+    random configurations by the tests). Cost: vertices x cubes plus the pairs
+    of vertices and sources in near cubes, instead of vertices x sources.
+    """
+    if len(sources) == 0:
+        return np.zeros(len(vertices))
+    cell = np.floor(sources / size).astype(np.int64)
+    cell -= cell.min(axis=0)
+    span = cell.max(axis=0) + 1
+    key = (cell[:, 0] * span[1] + cell[:, 1]) * span[2] + cell[:, 2]
+    order = np.argsort(key, kind="stable")
+    cubes, start, count = np.unique(key[order], return_index=True, return_counts=True)
+    cube_of = np.repeat(np.arange(len(cubes)), count)
+    strength = np.bincount(cube_of, weights=temperature[order])
+    weight = np.where(strength > 0, strength, 1.0)
+    centre = np.stack([np.bincount(cube_of, weights=(temperature * sources[:, c])[order])
+                       for c in range(3)], axis=1) / weight[:, None]
+    distance = cdist(vertices, centre)
+    near = distance < reach * size
+    far = np.where(near, 0.0, 1.0 / (4.0 * np.pi * (distance + dmin) ** 2)) @ strength
+    vertex, cube = np.nonzero(near)
+    pairs = count[cube]
+    first = np.repeat(start[cube], pairs)
+    within = np.arange(pairs.sum()) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+    source = order[first + within]
+    vertex = np.repeat(vertex, pairs)
+    gap = np.linalg.norm(vertices[vertex] - sources[source], axis=1)
+    close = np.bincount(vertex, weights=temperature[source] / (4.0 * np.pi * (gap + dmin) ** 2),
+                        minlength=len(vertices))
+    return Ct * dt * (far + close)

@@ -110,8 +110,7 @@ def _particles(config: Experiment) -> ParticleModel | None:
         return None
     bin_size = None
     if spec.heat == "binned":
-        dmin = config.lattice.dmin if config.lattice is not None else 0.005
-        bin_size = spec.bin_size or 0.5 * dmin
+        bin_size = spec.bin_size or 0.03
     return ParticleModel(
         capacity=spec.capacity, emission_rate=spec.emission_rate, lifetime=spec.lifetime,
         temperature=spec.temperature, ambient=spec.ambient, cooling=spec.cooling,

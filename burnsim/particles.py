@@ -12,8 +12,9 @@ step:
   passes its lifetime or it cools below the death temperature.
 
 The heat they give the control vertices is eq. (2), summed exactly or, with
-``heat = "binned"``, over particles merged in cubes of side ``bin_size``
-(see :mod:`burnsim.heat` for its error: within 2% for ``bin_size <= dmin / 2``).
+``heat = "binned"``, by :func:`burnsim.heat.near_far_heat`: exact near each
+vertex, cube aggregates (cubes of side ``bin_size``) far from it; within 1%
+of the exact sum (measured by the tests).
 """
 
 from __future__ import annotations
@@ -118,6 +119,8 @@ def heat_to_vertices(pool: Particles, spec: ParticleModel, vertices: np.ndarray,
                      dmin: float, dt: float) -> np.ndarray:
     """Eq. (2) from the live particles to ``vertices`` (V, 3): heat per vertex (V,)."""
     live = pool.alive
-    sources, strength = heat.bin_sources(pool.position[live], pool.temperature[live],
-                                         spec.bin_size)
-    return heat.heat_received(sources, strength, vertices, Ct, dmin, dt)
+    if spec.bin_size is None:
+        return heat.heat_received(pool.position[live], pool.temperature[live], vertices, Ct,
+                                  dmin, dt)
+    return heat.near_far_heat(pool.position[live], pool.temperature[live], vertices, Ct,
+                              dmin, dt, spec.bin_size)

@@ -110,8 +110,8 @@ def test_binned_heat_is_within_its_stated_error(seed):
     pool.temperature[:] = rng.uniform(400, 1400, 3000)
     vertices = rng.uniform(0, 0.3, (578, 3)) * [1, 1, 0.02]
     exact = heat_to_vertices(pool, spec(), vertices, 1.0, dmin, 0.03)
-    binned = heat_to_vertices(pool, spec(bin_size=dmin / 2), vertices, 1.0, dmin, 0.03)
-    assert np.max(np.abs(binned - exact) / exact) <= 0.02
+    binned = heat_to_vertices(pool, spec(bin_size=0.03), vertices, 1.0, dmin, 0.03)
+    assert np.max(np.abs(binned - exact) / exact) <= 0.01
 
 
 def test_same_seed_same_particles():
