@@ -103,8 +103,3 @@ def crumple_displacements(lattice: np.ndarray, rotation: np.ndarray, along_y: np
     size = np.linalg.norm(back, axis=-1, keepdims=True)
     cap = largest.reshape(lattice.shape[:3])[..., None]
     return moved + back * np.minimum(1.0, cap / np.maximum(size, 1e-300))
-
-
-def crumple_force(displacement: np.ndarray, mass: np.ndarray, dt: float) -> np.ndarray:
-    """Eqs. (7)-(8): the constant force ``m 2 |AB| / dt^2`` of a displacement (same shape) [N]."""
-    return mass[..., None] * 2.0 * displacement / dt**2
