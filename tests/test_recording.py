@@ -180,3 +180,18 @@ def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):
     last = table.slice(table.num_rows - 1).to_pylist()[0]
     assert len(last["/fire/particles:Points3D:positions"]) == result.metrics[
         "particle_count"][-1]
+
+
+def test_mesh_vertices_of_burnt_pieces_do_not_leave_the_sheet(tmp_path, small_config):
+    config = small_config("cloth", cells=32, steps=600, extra=["lattice.nx=8", "lattice.ny=8",
+                                                               "recording.frame_rate=5"])
+    path = tmp_path / "cloth.rrd"
+    simulate(config, recorder=RerunRecorder(path, config))
+    table = open_store(path).reader("step", contents="/sheet/mesh",
+                                    fill_latest_at=True).to_arrow_table()
+    last = table.slice(table.num_rows - 1).to_pylist()[0]
+    positions = np.array(last["/sheet/mesh:Mesh3D:vertex_positions"])
+    used = np.unique(np.array(last["/sheet/mesh:Mesh3D:triangle_indices"]).ravel())
+    assert len(used) < len(positions)  # some of the sheet has burnt away
+    low, high = positions[used].min(axis=0), positions[used].max(axis=0)
+    assert ((positions >= low - 1e-6) & (positions <= high + 1e-6)).all()

@@ -179,7 +179,7 @@ class RerunRecorder(Recorder):
                         stream.log(f"{prefix}/sheet/mesh", rr.Clear(recursive=False))
                     continue
                 stream.log(f"{prefix}/sheet/mesh", rr.Mesh3D.from_fields(
-                    vertex_positions=(self.mesh.positions(model, lattice.positions)
+                    vertex_positions=(self._sheet_positions(model, lattice.positions, triangles)
                                       if lattice is not None else None),
                     vertex_colors=colours, triangle_indices=triangles if changed else None))
             if changed:
@@ -194,6 +194,16 @@ class RerunRecorder(Recorder):
             if len(self._metric_rows) >= METRIC_BATCH:
                 self._send_metrics()
         self._last_state = (model, state)
+
+    def _sheet_positions(self, model: Model, lattice: np.ndarray,
+                         triangles: np.ndarray) -> np.ndarray:
+        """Mesh vertex positions; those no kept triangle uses (burnt pieces that fell or
+        blew away) sit at the sheet's centre, so the viewer frames the sheet that is left."""
+        positions = self.mesh.positions(model, lattice)
+        used = np.zeros(len(positions), bool)
+        used[triangles.ravel()] = True
+        positions[~used] = positions[used].mean(axis=0)
+        return positions
 
     def _log_lattice(self, model: Model, prefix: str, lattice: LatticeState) -> None:
         """Control vertices (coloured by layer) and the top layer's structural springs,
