@@ -199,8 +199,8 @@ class Lattice(Strict):
         description="upward force per unit of heat received per second [N s / heat]")
     plasticity: float = Field(
         0.5, ge=0.0, le=1e3,
-        description="rate at which springs in burning or burnt areas take their current "
-                    "length as rest length [1/s], so curls persist")
+        description="rate at which springs in areas that caught fire or that the heat is "
+                    "turning take their current length as rest length [1/s], so curls persist")
     stretch_limit: float | None = Field(
         None, gt=0.0, le=10.0,
         description="Provot's deformation constraint: largest spring strain [1], off if unset")
