@@ -24,6 +24,14 @@ Local updates (``method``):
   ``T + |x_c - x_n| / V`` (slowness averaged over the edge), over 8 / 4
   neighbours. Its fronts are an octagon / a diamond at any resolution.
 
+Fire spreads only from burning cells: a cell can be reached from a neighbour
+only while that neighbour burns, i.e. at most ``burn_duration`` after the
+neighbour's own arrival time (a candidate time later than that is no
+candidate). A front that stalls (``V = 0`` on a steep slope) for longer than
+the burn duration goes out there. In a stepped run no arrival time is set
+before the start of the step in which the cell was reached (a slope that
+relents does not give a cell a time in the past).
+
 Cost: each step touches the band and the cells ignited in it, i.e. it grows
 with the front's length times the cells it crosses per step, not with N^2.
 """
@@ -35,7 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from burnsim.grid import Grid
+from burnsim.grid import PAPER_CELLS, Grid
 
 METHODS = ("eikonal", "moore", "von_neumann")
 _MAX_SWEEPS = 1000
@@ -43,7 +51,7 @@ _MAX_SWEEPS = 1000
 
 def physical_speed(V0: float, side: float) -> float:
     """Flat-sheet speed [m/s] of a material speed V0 given in cells/s at N = 128."""
-    return V0 * side / 128.0
+    return V0 * side / PAPER_CELLS
 
 
 def base_speed(V0: float, side: float, shape: tuple[int, int], spacing: float,
@@ -154,6 +162,8 @@ class SpreadKernel:
         stride: flat offset between rows of the padded grid.
         offsets: (K,) neighbour offsets used for expansion and graph updates.
         open_cells: (P,) bool — real cells (False on the border).
+        burn_duration: how long a cell burns and can pass the fire on [s]; inf
+            for the static solve.
     """
 
     method: str
@@ -161,30 +171,41 @@ class SpreadKernel:
     stride: int
     offsets: np.ndarray
     open_cells: np.ndarray
+    burn_duration: float = np.inf
 
     @classmethod
-    def build(cls, grid: Grid, method: str = "eikonal", order: int = 2) -> SpreadKernel:
+    def build(cls, grid: Grid, method: str = "eikonal", order: int = 2,
+              burn_duration: float = np.inf) -> SpreadKernel:
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {method!r}")
         if order not in (1, 2):
             raise ValueError(f"order must be 1 or 2, got {order!r}")
+        if not burn_duration > 0:
+            raise ValueError(f"burn_duration must be > 0, got {burn_duration!r}")
         neighbours = 8 if method == "moore" else 4
-        return cls(method, order, grid.stride, grid.offsets(neighbours), grid.interior_mask())
+        return cls(method, order, grid.stride, grid.offsets(neighbours), grid.interior_mask(),
+                   float(burn_duration))
 
     def update(self, arrival: np.ndarray, centres: np.ndarray, slowness: np.ndarray,
-               index: np.ndarray) -> np.ndarray:
-        """New arrival times [s] of cells ``index`` from their neighbours' current ones."""
+               index: np.ndarray, since: float = -np.inf) -> np.ndarray:
+        """New arrival times [s] of cells ``index`` from their neighbours' current ones,
+        none before ``since`` [s], and none after the neighbours it comes from burnt out."""
         with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
             if self.method == "eikonal":
-                return _eikonal(arrival, centres, slowness, index, self.stride, self.order)
-            return _graph(arrival, centres, slowness, index, self.offsets)
+                return _eikonal(arrival, centres, slowness, index, self.stride, self.order,
+                                self.burn_duration, since)
+            return _graph(arrival, centres, slowness, index, self.offsets, self.burn_duration,
+                          since)
 
 
-def _graph(arrival, centres, slowness, index, offsets):
-    """Paper's rule: ``min_n T_n + |x_c - x_n| (s_c + s_n) / 2`` over the neighbours."""
+def _graph(arrival, centres, slowness, index, offsets, burn_duration, since):
+    """Paper's rule: ``min_n T_n + |x_c - x_n| (s_c + s_n) / 2`` over the neighbours
+    still burning then."""
     nbr = index[:, None] + offsets[None, :]
     length = np.linalg.norm(centres[index][:, None, :] - centres[nbr], axis=-1)
-    times = arrival[nbr] + length * 0.5 * (slowness[index][:, None] + slowness[nbr])
+    travel = length * 0.5 * (slowness[index][:, None] + slowness[nbr])
+    times = np.maximum(arrival[nbr] + travel, since)
+    times = np.where(times <= arrival[nbr] + burn_duration, times, np.inf)
     best = np.nanmin(np.where(np.isnan(times), np.inf, times), axis=1)
     return best
 
@@ -205,15 +226,19 @@ def _upwind(arrival, centres, index, offset, order):
     return a, b, edge, t1
 
 
-def _eikonal(arrival, centres, slowness, index, stride, order):
-    """Upwind eikonal update on the surface (see the module docstring)."""
+def _eikonal(arrival, centres, slowness, index, stride, order, burn_duration, since):
+    """Upwind eikonal update on the surface (see the module docstring); a candidate
+    (never before ``since``) later than its upwind neighbours' burn-out is dropped."""
     s = slowness[index]
     au, bu, eu, tu = _upwind(arrival, centres, index, 1, order)
     av, bv, ev, tv = _upwind(arrival, centres, index, stride, order)
     guu = np.einsum("ij,ij->i", eu, eu)
     gvv = np.einsum("ij,ij->i", ev, ev)
     guv = np.einsum("ij,ij->i", eu, ev)
-    one_d = np.minimum((bu + np.sqrt(guu) * s) / au, (bv + np.sqrt(gvv) * s) / av)
+    along_u = np.maximum((bu + np.sqrt(guu) * s) / au, since)
+    along_v = np.maximum((bv + np.sqrt(gvv) * s) / av, since)
+    one_d = np.minimum(np.where(along_u <= tu + burn_duration, along_u, np.inf),
+                       np.where(along_v <= tv + burn_duration, along_v, np.inf))
 
     # Two-sided update, solved for tau = T - m so the quadratic stays well conditioned.
     m = np.minimum(tu, tv)
@@ -229,14 +254,16 @@ def _eikonal(arrival, centres, slowness, index, stride, order):
     causal = (p * du + q * dv >= 0.0) & (q * du + r * dv >= 0.0)
     valid = (np.isfinite(tu) & np.isfinite(tv) & (det > 1e-12 * guu * gvv) & (disc >= 0.0)
              & causal & np.isfinite(s))
-    two_d = np.where(valid, m + tau, np.inf)
+    two_d = np.maximum(m + tau, since)
+    two_d = np.where(valid & (two_d <= np.maximum(tu, tv) + burn_duration), two_d, np.inf)
     best = np.fmin(one_d, two_d)
     return np.where(np.isnan(best), np.inf, best)
 
 
 def advance(front: Front, kernel: SpreadKernel, centres: np.ndarray, slowness: np.ndarray,
-            until: float) -> np.ndarray:
-    """Move the front to time ``until`` [s]; returns the padded indices it ignited.
+            until: float, since: float = -np.inf) -> np.ndarray:
+    """Move the front from time ``since`` to ``until`` [s]; returns the padded indices it
+    ignited. A relaxed (not start) time is never set before ``since``.
 
     Relaxes the band to a fixed point of ``kernel``: cells whose arrival time
     is at most ``until`` spread the band to their neighbours, and every cell
@@ -254,7 +281,7 @@ def advance(front: Front, kernel: SpreadKernel, centres: np.ndarray, slowness: n
             break
         old = front.arrival[open_]
         new = np.where(front.fixed[open_], old,
-                       kernel.update(front.arrival, centres, slowness, open_))
+                       kernel.update(front.arrival, centres, slowness, open_, since))
         if sweep > 0:  # after one fresh pass on the current geometry, only ever decrease
             new = np.minimum(new, old)
         front.arrival[open_] = new

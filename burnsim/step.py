@@ -54,7 +54,8 @@ def step(model: Model, state: State) -> None:
     """Advance ``state`` by one time step ``model.dt``."""
     until = (state.step + 1) * model.dt  # not accumulated: no drift over many steps
     start_sources(model, state, until)
-    ignited = spread.advance(state.front, model.kernel, state.centres, state.slowness, until)
+    ignited = spread.advance(state.front, model.kernel, state.centres, state.slowness, until,
+                             since=state.time)
     cells.ignite(state.cells, ignited)
     burnt = cells.burn_out(state.cells, state.front.arrival, model.burn_duration, until)
     state.step += 1

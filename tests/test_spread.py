@@ -211,3 +211,61 @@ def test_unreadable_mask_is_a_clear_error(tmp_path, small_config):
         "ignition.points=[]", f"ignition.masks=[{{path = '{bad}'}}]"])
     with pytest.raises(BurnsimError, match="not an image"):
         simulate(config)
+
+
+def run_with_a_gap(close_at: float, burn_duration: float = 1.0, method: str = "eikonal"):
+    """A line fire at x = 0.02 m runs toward a band of cells that cannot burn (V = 0,
+    x in [0.15, 0.16] m) until ``close_at`` [s], when the band relents. Returns the
+    model, the state, and the time [s] each cell was first seen burning, and burnt."""
+    from burnsim.experiments import validate
+    from burnsim.model import build_model
+    from burnsim.state import initial_state
+    from burnsim.step import step
+
+    raw = {"name": "gap", "duration": 8.0, "dt": 1 / 30,
+           "sheet": {"side": 0.3, "cells": 64,
+                     "material": {"V0": 20.0, "burn_duration": burn_duration}},
+           "ignition": {"lines": [{"start": [0.02, 0.0], "end": [0.02, 0.3]}]},
+           "spread": {"method": method}}
+    config = validate(raw, "test")
+    model = build_model(config, np.random.default_rng(0))
+    state = initial_state(model)
+    grid = model.grid
+    x = grid.unpad(state.centres)[..., 0]
+    gap = grid.to_padded_index(*np.nonzero((x > 0.15) & (x < 0.16)))
+    open_slowness = state.slowness[gap].copy()
+    state.slowness[gap] = np.inf
+    seen = np.full(grid.size, np.inf)
+    burnt_at = np.full(grid.size, np.inf)
+    for _ in range(model.steps):
+        if state.time >= close_at - 1e-9:
+            state.slowness[gap] = open_slowness
+        step(model, state)
+        cells = grid.unpad(state.cells.state).ravel()
+        seen = np.where((cells == BURNING) & np.isinf(seen), state.time, seen)
+        burnt_at = np.where((cells == BURNT) & np.isinf(burnt_at), state.time, burnt_at)
+    return model, state, seen, burnt_at, x.ravel()
+
+
+@pytest.mark.parametrize("method", ["eikonal", "moore"])
+def test_a_front_stalled_past_its_burn_duration_goes_out(method):
+    # The front reaches the band at about 2.8 s; its cells there burn out at about 3.8 s.
+    model, state, seen, _, x = run_with_a_gap(close_at=5.0, method=method)
+    ignited = model.grid.unpad(state.front.ignited).ravel()
+    assert ignited[x < 0.15].all()  # everything before the band burnt
+    assert not ignited[x > 0.15].any()  # no fire from ash once the band relents
+
+
+@pytest.mark.parametrize("method", ["eikonal", "moore"])
+def test_a_front_that_resumes_never_sets_a_time_in_the_past(method):
+    model, state, seen, burnt_at, x = run_with_a_gap(close_at=3.2, method=method)
+    grid = model.grid
+    arrival = grid.unpad(state.front.arrival).ravel()
+    ignited = grid.unpad(state.front.ignited).ravel()
+    beyond = ignited & (x > 0.15)
+    assert beyond.any() and ignited.all()  # it crossed and burnt the whole sheet
+    assert arrival[beyond].min() >= 3.2 - 1e-9  # reached only once the band relented
+    # Every burnt cell was seen burning, and burnt for its burn duration (to a step).
+    burnt = np.isfinite(burnt_at)
+    assert np.isfinite(seen[burnt]).all()
+    assert (burnt_at[burnt] - arrival[burnt] >= 1.0 - 1e-9).all()
