@@ -171,15 +171,16 @@ def run(
         typer.echo("\n" + comparison_table(final))
 
 
-COMPARED = [("strain_max", "max strain"), ("strain_mean", "mean |strain|"),
-            ("strain_p95", "95th pct |strain|"), ("overstretched", "share > 10%"),
+COMPARED = [("sheet_strain_max", "max strain"), ("sheet_strain_mean", "mean |strain|"),
+            ("sheet_strain_p95", "95th pct |strain|"), ("sheet_overstretched", "share > 10%"),
             ("corner_strain_max", "corner max strain"),
             ("corner_overstretched", "corner share > 10%"),
             ("max_out_of_plane", "max out-of-plane [m]")]
 
 
 def comparison_table(final: dict[str, float]) -> str:
-    """The end-of-run table of a comparison run: each model's strain and displacement."""
+    """The end-of-run table of a comparison run: each model's sheet strain (its
+    mid-surface against its initial size) and displacement."""
     from burnsim.bench import format_table
 
     rows = [[label, f"{final[f'ours/{key}']:.4g}", f"{final[f'melek/{key}']:.4g}"]

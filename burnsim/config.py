@@ -174,12 +174,24 @@ class Lattice(Strict):
     Kstructure: float = Field(..., gt=0.0, le=1e9, description="structural springs [N/m]")
     Kshear: float = Field(..., gt=0.0, le=1e9, description="shear springs [N/m]")
     Kflex: float = Field(..., gt=0.0, le=1e9, description="flexion springs [N/m]")
+    Kbetween: float | None = Field(
+        None, gt=0.0, le=1e9,
+        description="springs between the faces, straight and crossed [N/m]; they keep the "
+                    "couples across the mid-surface so the faces carry bending; unset = "
+                    "Kstructure")
     alpha: float = Field(
         0.0, ge=-1e6, le=1e6,
-        description="heat deformation coefficient, eq. (6) [rad per unit of heat difference]")
+        description="heat deformation coefficient, eq. (6): shrinkage of a face per unit of "
+                    "heat it receives more than the other [1 per unit of heat]; the rest "
+                    "curvature grows by alpha dT / thickness")
     beta: float = Field(
         0.0, ge=-1e6, le=1e6,
-        description="pyrolysis deformation coefficient, eq. (6) [rad per unit of pyrolysis]")
+        description="pyrolysis deformation coefficient, eq. (6): face shrinkage per unit of "
+                    "pyrolysis difference [1 per unit of pyrolysis]")
+    max_curvature: float | None = Field(
+        None, gt=0.0, le=1e6,
+        description="largest rest curvature the charring can give [1/m] (a material that "
+                    "curls no tighter than a radius of 1 / max_curvature); unbounded if unset")
     Ct: float = Field(1.0, ge=0.0, le=1e9, description="heat coefficient, eq. (2) [1]")
     dmin: float = Field(
         0.005, gt=0.0, le=10.0,
@@ -197,10 +209,6 @@ class Lattice(Strict):
     buoyancy: float = Field(
         0.0, ge=0.0, le=1e6,
         description="upward force per unit of heat received per second [N s / heat]")
-    plasticity: float = Field(
-        0.5, ge=0.0, le=1e3,
-        description="rate at which springs in areas that caught fire or that the heat is "
-                    "turning take their current length as rest length [1/s], so curls persist")
     stretch_limit: float | None = Field(
         None, gt=0.0, le=10.0,
         description="Provot's deformation constraint: largest spring strain [1], off if unset")
@@ -215,9 +223,11 @@ class Lattice(Strict):
 class Integrator(Strict):
     """How the lattice is stepped in time (eqs. 13-15 and stable alternatives)."""
 
-    scheme: Literal["symplectic", "projective", "explicit"] = Field(
+    scheme: Literal["symplectic", "implicit", "projective", "explicit"] = Field(
         "symplectic",
         description="symplectic: semi-implicit Euler, implicit damping, automatic substeps; "
+                    "implicit: linearised backward Euler by CG with a cached LU "
+                    "preconditioner (stable at any step, converged statics); "
                     "projective: projective dynamics, prefactored; explicit: the paper's")
     substeps: int | None = Field(
         None, ge=1, le=100_000,
@@ -226,6 +236,15 @@ class Integrator(Strict):
         2000, ge=1, le=100_000, description="most automatic substeps per step [1]")
     iterations: int = Field(
         10, ge=1, le=1000, description="projective: local/global iterations per step [1]")
+    tolerance: float = Field(
+        1e-6, gt=0.0, lt=1.0,
+        description="implicit: relative residual at which CG stops [1], range (0, 1)")
+    max_iterations: int = Field(
+        200, ge=1, le=100_000, description="implicit: most CG iterations per step [1]")
+    refactor_after: int = Field(
+        20, ge=1, le=100_000,
+        description="implicit: rebuild the LU preconditioner when CG needed more "
+                    "iterations than this [1]")
 
 
 class Wind(Strict):
@@ -305,15 +324,16 @@ class Recording(Strict):
 def stable_step_bound(config: Experiment) -> float:
     """Largest explicit step [s] for the lattice: ``0.9 * 2 / sqrt(2 sum(k) / m)``.
 
-    Uses the stiffest node (sum of its springs' stiffness: 4 structural, 4 shear
-    and 4 flexion) and the lightest vertex mass
+    Uses the stiffest node (sum of its springs' stiffness: 4 structural, 4 shear,
+    4 flexion, and 5 between the faces) and the lightest vertex mass
     (the residual mass of a burnt area), so the bound holds for the whole run.
     Explicit damping adds ``dt < 2 m / c`` for the explicit scheme.
     """
     lattice = config.lattice
     vertices = 2 * (lattice.nx + 1) * (lattice.ny + 1)
     mass = lattice.mass / vertices * lattice.residual_mass * 0.25
-    k_sum = 4 * (lattice.Kstructure + lattice.Kshear + lattice.Kflex)
+    k_between = lattice.Kbetween if lattice.Kbetween is not None else lattice.Kstructure
+    k_sum = 4 * (lattice.Kstructure + lattice.Kshear + lattice.Kflex) + 5 * k_between
     bound = 0.9 * 2.0 / math.sqrt(2.0 * k_sum / mass)
     damping = lattice.Cdamping / vertices
     if config.integrator.scheme == "explicit" and damping > 0:

@@ -1,44 +1,60 @@
-"""Deformation per couple (eqs. 4-6) and the crumple force (eqs. 7-8).
+"""Deformation per couple (eqs. 4-6) and the crumple it drives (eqs. 7-8), as a rest shape.
 
-Per couple ``(i, j)``, top vertex ``t`` and bottom vertex ``b``:
+Per couple ``(i, j)``, top vertex ``t`` and bottom vertex ``b``, the faces
+received heat ``dT`` (eq. 2) and pyrolysis ``dP`` (eq. 3) in a step. The face
+that received more chars and shrinks more; we read eq. (6) as that
+difference of shrinkage:
 
-    D = alpha (dT_t - dT_b) + beta (dP_t - dP_b)           (eqs. 4-6)  [rad per step]
+    de = alpha (dT_t - dT_b) + beta (dP_t - dP_b)          (eqs. 4-6)  [1]
 
-``D`` turns the two adjacent couples on either side of a line through the
-couple by ``D``, toward the face that received more (the hotter face
-shrinks, so the sheet curls toward it). The line is parallel to X or Y,
-whichever is closer to the local fire front (the front runs across the
-larger gradient of the burnt share of the areas). A rotated vertex ``A``
-moves to ``B``; eqs. (7)-(8) turn that into the constant crumple force
-``F = m a``, ``|AB| = a dt^2 / 2``, which carries a vertex from rest at ``A``
-to ``B`` in one step. We apply exactly that displacement (what the force
-does over the step from rest) and not the velocity ``a dt`` it would leave
-behind: that velocity would keep turning the couple after the heat stops and
-pumps energy into the sheet without bound (measured: sheets flew off). The
-couple on the line takes the opposite displacement, mass-weighted, so the
-crumple is internal: it bends the sheet and does not move its centre of
-mass (the paper is silent on this).
+``alpha`` and ``beta`` are face strains per unit of heat and pyrolysis. Two
+faces ``t`` apart whose free lengths differ by ``de`` bend with curvature
+``de / t`` (a bimetal strip), so the couple's turn of eq. (6), the angle by
+which its two neighbours across its line (a lattice spacing ``a`` away) turn
+toward the shrinking face, is ``D = de a / (2 t)``; the curvature does not
+depend on the lattice spacing. The line is parallel to X or Y, whichever is
+closer to the local fire front (the front runs across the larger gradient of
+the ignited share of the areas).
+
+**D is shape, not a kick.** Charred paper stays curled when the fire has gone,
+so each step's turn accumulates into the couples' *rest curvature*
+``kappa = (kappa_x, kappa_y)`` [1/m] (bending in the x-z and y-z planes), and
+the springs' rest lengths follow from it (:func:`rest_lengths`): a spring at
+height ``z`` above the mid-surface, with in-plane direction ``(e_x, e_y)``,
+has its in-plane rest length scaled by ``exp(-z (kappa_x e_x^2 + kappa_y
+e_y^2))`` (the faces of a shell bent to curvature ``kappa`` are shorter and
+longer by ``1 -+ kappa t / 2`` to first order; the exponential keeps every
+length positive however tight the curl). The mid-surface keeps its size. The
+crumple force of eqs. (7)-(8), which carries each turned vertex ``A`` to the
+position ``B`` the turn gives it, is then the springs' own pull toward that
+rest shape: no displacement or force is added on top, so the shape reached
+depends on the heat received and not on ``dt``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-#: Largest rotation rate [rad/s]; a couple never turns faster.
-MAX_ROTATION_RATE = 3.0
 
+def face_strain_difference(heat: np.ndarray, pyrolysis: np.ndarray, alpha: float,
+                           beta: float) -> np.ndarray:
+    """Eqs. (4)-(6): ``de`` (C,) [1] from per-vertex heat and pyrolysis (2 C,) of a step.
 
-def couple_deformation(heat: np.ndarray, pyrolysis: np.ndarray, alpha: float,
-                       beta: float, dt: float) -> np.ndarray:
-    """Eqs. (4)-(6): ``D`` (C,) [rad] from per-vertex heat and pyrolysis (2 C,) of a step.
-
-    Vertices are ordered bottom layer then top layer; ``D > 0`` bends toward the
-    top. Clipped to ``+-MAX_ROTATION_RATE * dt``.
+    Vertices are ordered bottom layer then top layer; ``de > 0`` bends toward the top.
     """
     heat_top_minus_bottom = heat.reshape(2, -1)[1] - heat.reshape(2, -1)[0]
     pyro_top_minus_bottom = pyrolysis.reshape(2, -1)[1] - pyrolysis.reshape(2, -1)[0]
-    rotation = alpha * heat_top_minus_bottom + beta * pyro_top_minus_bottom
-    return np.clip(rotation, -MAX_ROTATION_RATE * dt, MAX_ROTATION_RATE * dt)
+    return alpha * heat_top_minus_bottom + beta * pyro_top_minus_bottom
+
+
+def turn_angle(strain_difference: np.ndarray, along_y: np.ndarray, spacing: tuple[float, float],
+               thickness: float) -> np.ndarray:
+    """The paper's ``D`` (C,) [rad]: ``de a / (2 t)``, ``a`` the spacing across the line.
+
+    ``spacing`` is ``(ax, ay)`` [m]; ``along_y`` (C,) bool, the line direction.
+    """
+    across = np.where(along_y, spacing[0], spacing[1])
+    return strain_difference * across / (2.0 * thickness)
 
 
 def axis_along_y(burnt_share: np.ndarray) -> np.ndarray:
@@ -53,53 +69,32 @@ def axis_along_y(burnt_share: np.ndarray) -> np.ndarray:
     return np.abs(along_x) >= np.abs(along_y)
 
 
-_DIRECTIONS = ((0, -1), (0, 1), (-1, 0), (1, 0))  # (dj, di): neighbours across the line
+def accumulate_curvature(curvature: np.ndarray, strain_difference: np.ndarray,
+                         along_y: np.ndarray, thickness: float,
+                         max_curvature: float | None) -> None:
+    """Add ``de / t`` to each couple's rest curvature (C, 2) [1/m], in place.
 
-
-def crumple_displacements(lattice: np.ndarray, rotation: np.ndarray, along_y: np.ndarray,
-                          mass: np.ndarray) -> np.ndarray:
-    """Displacements ``B - A`` ``(2, ny + 1, nx + 1, 3)`` [m] of eqs. (7)-(8).
-
-    ``lattice`` (2, ny + 1, nx + 1, 3) [m] current positions; ``rotation`` D
-    (ny + 1, nx + 1) [rad] of this step; ``along_y`` the line direction per
-    couple; ``mass`` (2, ny + 1, nx + 1) [kg]. ``sum(m * displacement) = 0``
-    unless a couple's reaction had to be capped (see below).
+    A line along Y bends the sheet in the x-z plane (``kappa_x``), along X in
+    y-z (``kappa_y``). ``max_curvature`` [1/m], when set, bounds each component
+    (a material property: how tight a char can curl).
     """
-    _, rows, cols, _ = lattice.shape
-    mid = 0.5 * (lattice[0] + lattice[1])
-    up = lattice[1] - lattice[0]
-    up /= np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-300)
-    momentum = np.zeros_like(lattice)
-    flat = momentum.reshape(2, rows * cols, 3)
-    reaction = np.zeros((2, rows * cols, 3))
-    largest = np.zeros((2, rows * cols))
-    for dj, di in _DIRECTIONS:
-        across = along_y if di != 0 else ~along_y
-        use = across & (rotation != 0.0)
-        if dj:
-            use[0 if dj < 0 else rows - 1, :] = False
-        if di:
-            use[:, 0 if di < 0 else cols - 1] = False
-        j, i = np.nonzero(use)
-        if j.size == 0:
-            continue
-        centre = mid[j, i]
-        arm = mid[j + dj, i + di] - centre
-        axis = np.cross(arm, up[j, i])
-        axis /= np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-300)
-        angle = rotation[j, i][:, None]
-        for layer in (0, 1):
-            r = lattice[layer, j + dj, i + di] - centre
-            turned = (r * np.cos(angle) + np.cross(axis, r) * np.sin(angle)
-                      + axis * np.sum(axis * r, axis=-1, keepdims=True) * (1 - np.cos(angle)))
-            push = mass[layer, j + dj, i + di][:, None] * (turned - r)
-            np.add.at(flat[layer], (j + dj) * cols + i + di, push)
-            np.add.at(reaction[layer], j * cols + i, -push)
-            np.add.at(largest[layer], j * cols + i, np.linalg.norm(turned - r, axis=-1))
-    moved = momentum / mass[..., None]
-    back = reaction.reshape(lattice.shape) / mass[..., None]
-    # A light (burnt) couple on the line would be thrown by its heavy neighbours'
-    # reaction: it moves at most as far as the neighbours it turns, together.
-    size = np.linalg.norm(back, axis=-1, keepdims=True)
-    cap = largest.reshape(lattice.shape[:3])[..., None]
-    return moved + back * np.minimum(1.0, cap / np.maximum(size, 1e-300))
+    bend = strain_difference / thickness
+    curvature[:, 0] += np.where(along_y, bend, 0.0)
+    curvature[:, 1] += np.where(along_y, 0.0, bend)
+    if max_curvature is not None:
+        np.clip(curvature, -max_curvature, max_curvature, out=curvature)
+
+
+def rest_lengths(curvature: np.ndarray, spring_couples: np.ndarray, planar: np.ndarray,
+                 rise: np.ndarray, height: np.ndarray, direction2: np.ndarray) -> np.ndarray:
+    """Rest lengths (S,) [m] of the springs of a lattice with rest curvature (C, 2) [1/m].
+
+    Per spring: the curvature along it, ``kappa_x e_x^2 + kappa_y e_y^2``
+    averaged over its two couples, scales its in-plane rest length ``planar``
+    (S,) [m] by ``exp(-height kappa)`` (``height`` (S,) [m] of its midpoint above
+    the mid-surface); its rise across the faces ``rise`` (S,) [m] is kept.
+    """
+    along = curvature[spring_couples] * direction2[:, None, :]
+    bend = 0.5 * along.sum(axis=(1, 2))
+    scaled = planar * np.exp(-height * bend)
+    return np.sqrt(scaled**2 + rise**2)

@@ -56,3 +56,14 @@ def deform(weights_x: np.ndarray, weights_y: np.ndarray, lattice: np.ndarray) ->
     """
     mid = 0.5 * (lattice[0] + lattice[1])
     return np.einsum("aj,jic,bi->abc", weights_y, mid, weights_x, optimize=True)
+
+
+def deform_at(weights_x: np.ndarray, weights_y: np.ndarray, rows: np.ndarray,
+              cols: np.ndarray, lattice: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mid-plane points ``(K, 3)`` [m] and unit normals ``(K, 3)`` at the sheet points
+    whose basis rows are ``weights_y[rows]``, ``weights_x[cols]`` (K,), from the lattice
+    ``(2, ny + 1, nx + 1, 3)`` [m]; the normal follows the couples' bottom-to-top axes."""
+    wy, wx = weights_y[rows], weights_x[cols]
+    mid = np.einsum("kj,jic,ki->kc", wy, 0.5 * (lattice[0] + lattice[1]), wx, optimize=True)
+    up = np.einsum("kj,jic,ki->kc", wy, lattice[1] - lattice[0], wx, optimize=True)
+    return mid, up / np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-300)

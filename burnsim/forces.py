@@ -72,31 +72,6 @@ def damping_force(v: np.ndarray, damping: np.ndarray) -> np.ndarray:
     return -damping[:, None] * v
 
 
-def hold_couples(x: np.ndarray, shape: tuple[int, int], thickness: float,
-                 pinned: np.ndarray) -> None:
-    """Couple constraint (in place): each couple stands across the mid-surface.
-
-    Its two vertices are put at ``mid +- n thickness / 2``, ``n`` the unit normal
-    of the mid-surface (central differences over the couples), so the faces
-    never pass through each other. Couples with a pinned vertex are left alone.
-    ``shape`` is ``(ny + 1, nx + 1)``.
-    """
-    layers = x.reshape(2, *shape, 3)
-    mid = 0.5 * (layers[0] + layers[1])
-    if min(shape) > 1:
-        normal = np.cross(np.gradient(mid, axis=1), np.gradient(mid, axis=0))
-    else:
-        normal = layers[1] - layers[0]
-    length = np.linalg.norm(normal, axis=-1, keepdims=True)
-    fallback = layers[1] - layers[0]
-    normal = np.where(length > 1e-300, normal, fallback)
-    normal /= np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-300)
-    free = ~pinned.reshape(2, *shape).any(axis=0)
-    offset = 0.5 * thickness * normal
-    layers[0][free] = (mid - offset)[free]
-    layers[1][free] = (mid + offset)[free]
-
-
 def ground_contact(x: np.ndarray, height: float | None) -> None:
     """Lift every couple that reaches below the ground plane ``z = height`` [m] (in place).
 

@@ -16,6 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 PAD = 2
+#: The paper's resolution (cells per side). Table 1's per-cell quantities (the speed V0 in
+#: cells/s, one flame and one pyrolysis source per burning cell) refer to cells of a sheet
+#: divided this finely, so that a run at another resolution is the same physical scene.
+PAPER_CELLS = 128
 
 
 @dataclass(frozen=True)
@@ -31,6 +35,10 @@ class Grid:
     rows: int
     cols: int
     spacing: float
+
+    def paper_cell_share(self) -> float:
+        """Area of one cell over that of a cell at the paper's resolution [1]: ``(128 / N)^2``."""
+        return (PAPER_CELLS / self.cols) * (PAPER_CELLS / self.rows)
 
     @property
     def padded_shape(self) -> tuple[int, int]:

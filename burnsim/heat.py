@@ -33,9 +33,10 @@ def pyrolysis_received(ignitions: np.ndarray, vertices: np.ndarray, Cp: float, d
                        dt: float, count: np.ndarray | None = None) -> np.ndarray:
     """Eq. (3) per step: ``P_v = sum_i Cp / max(dis_iv, dmin) dt`` per vertex (V,).
 
-    ``ignitions`` (K, 3) [m] are the burning cells (``count`` (K,) of them at each
-    point when binned, default 1); the paper's ``Cp / dis`` is read as a rate, so
-    the pyrolysis of a scene does not depend on ``dt`` [s].
+    ``ignitions`` (K, 3) [m] are the burning cells (``count`` (K,): how many at
+    each point, in cells of the paper's resolution, default 1); the paper's
+    ``Cp / dis`` is read as a rate, so the pyrolysis of a scene does not depend
+    on ``dt`` [s].
     """
     if len(ignitions) == 0:
         return np.zeros(len(vertices))

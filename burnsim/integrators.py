@@ -6,6 +6,9 @@
 - ``symplectic``: semi-implicit Euler with implicit damping
   ``v = (v + h F / m) / (1 + h c / m)``, ``x += h v``, in substeps ``h``
   chosen from the stiffness bound (``h < 2 / sqrt(2 sum(k) / m)`` per node).
+- ``implicit``: linearised backward Euler (:mod:`burnsim.implicit`), CG with
+  a cached LU preconditioner; stable at any step and converged, so statics
+  (droop, a held curl) are the springs' true equilibrium.
 - ``projective``: projective dynamics (local: each spring's nearest length-l0
   pose; global: one prefactored sparse solve of ``(M / h^2 + L_k) x = rhs``),
   implicit damping afterwards; the factor is rebuilt only when stiffness or
@@ -24,7 +27,6 @@ from scipy.sparse.linalg import splu
 from burnsim.forces import (
     damping_force,
     ground_contact,
-    hold_couples,
     limit_stretch,
     spring_forces,
 )
@@ -44,8 +46,6 @@ class Dynamics:
         springs: (S, 2) int64.
         rest_length: (S,) float64 [m].
         stiffness: (S,) float64 [N/m], weakened where material burnt away.
-        couples: lattice shape ``(ny + 1, nx + 1)`` for the couple constraint.
-        thickness: distance between the layers [m].
         ground: height of the ground plane [m] or None.
         stretch_limit: Provot's largest strain, or None.
         live_springs: (S,) bool, springs that still have material (the stretch limit
@@ -58,8 +58,6 @@ class Dynamics:
     springs: np.ndarray
     rest_length: np.ndarray
     stiffness: np.ndarray
-    couples: tuple[int, int]
-    thickness: float
     ground: float | None = None
     stretch_limit: float | None = None
     live_springs: np.ndarray | None = None
@@ -90,7 +88,6 @@ def _constrain(x, v, dyn, h):
         live = dyn.live_springs if dyn.live_springs is not None else slice(None)
         limit_stretch(x, dyn.springs[live], dyn.rest_length[live], dyn.stretch_limit,
                       dyn.inverse_mass)
-    hold_couples(x, dyn.couples, dyn.thickness, dyn.inverse_mass == 0)
     ground_contact(x, dyn.ground)
     v += (x - x_before) / h
     faster = np.linalg.norm(v, axis=1)
@@ -119,6 +116,12 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
         v += h * force * inverse
         v *= damping
         x += h * v
+    _constrain(x, v, dyn, dt)
+
+
+def implicit_step(solver, x, v, external, dyn: Dynamics, dt: float) -> None:
+    """One linearised backward Euler step (``solver``: an ImplicitSolver), in place."""
+    solver.step(x, v, external, dyn, dt)
     _constrain(x, v, dyn, dt)
 
 

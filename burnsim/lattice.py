@@ -4,6 +4,19 @@ Vertices are stored flat, ``v = layer * (ny + 1) * (nx + 1) + j * (nx + 1) + i``
 layer 0 the bottom face (z = -thickness / 2) and layer 1 the top (z = +thickness
 / 2); a *couple* is the pair ``(i, j)`` of both layers. Each couple is in charge
 of the cells nearest to it (its area); its mass is their share of the sheet's.
+
+Springs lie within each face (structural, shear, flexion) and between the faces
+(``BETWEEN``: the couple itself, and crossed from each bottom vertex to the top
+vertices of its four neighbours), so the lattice is a shell that carries
+bending. Its bending stiffness per unit width, for a curvature of either
+direction, follows from the in-face springs at ``z = +-t / 2``: a fibre at
+height ``z`` is strained by ``-z kappa``, and summing ``k (l eps cos^2)^2 / 2``
+over the springs per unit area gives
+
+    B = t^2 (Kstructure + Kshear + 4 Kflex) / 2        [N m]
+
+(:func:`bending_stiffness`); the springs between the faces keep the couples
+normal to the mid-surface and add nothing to first order.
 """
 
 from __future__ import annotations
@@ -16,7 +29,7 @@ from burnsim import ffd
 from burnsim.config import Experiment
 from burnsim.grid import Grid
 
-STRUCTURAL, SHEAR, FLEXION = 0, 1, 2
+STRUCTURAL, SHEAR, FLEXION, BETWEEN = 0, 1, 2, 3
 
 
 @dataclass(frozen=True)
@@ -24,7 +37,8 @@ class Physics:
     """Scalar constants of the deforming sheet (units as in :class:`burnsim.config.Lattice`).
 
     Attributes:
-        alpha, beta: eq. (6) coefficients.
+        alpha, beta: eq. (6) coefficients [face strain per unit heat / pyrolysis].
+        max_curvature: largest rest curvature [1/m], or None.
         Ct, dmin: eq. (2); ``dmin`` also guards eq. (3) [m].
         Cp: eq. (3).
         damping_rate: ``Cdamping / mass`` [1/s]; a vertex of mass m has ``c = m * rate``.
@@ -32,16 +46,18 @@ class Physics:
         flame_height [m], flame_temperature [K]: heat source of a burning cell.
         heat_bin: side of the cubes heat sources are merged in [m], None for exact sums.
         buoyancy: upward force per heat rate.
-        plasticity [1/s], residual_mass [1], weakening_time [s]: burning material.
+        residual_mass [1], weakening_time [s]: burning material.
         stretch_limit: Provot's largest strain or None.
         gravity: (3,) [m/s^2]; ground: plane height [m] or None.
         wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s], drag.
-        scheme, substeps, max_substeps, iterations: the integrator.
+        scheme, substeps, max_substeps, iterations, tolerance, max_iterations,
+            refactor_after: the integrator.
         model: 'ours', 'melek' or 'both' (see :class:`burnsim.config.Lattice`).
     """
 
     alpha: float
     beta: float
+    max_curvature: float | None
     Ct: float
     dmin: float
     Cp: float
@@ -51,7 +67,6 @@ class Physics:
     flame_temperature: float
     heat_bin: float | None
     buoyancy: float
-    plasticity: float
     residual_mass: float
     weakening_time: float
     stretch_limit: float | None
@@ -65,6 +80,9 @@ class Physics:
     substeps: int | None
     max_substeps: int
     iterations: int
+    tolerance: float
+    max_iterations: int
+    refactor_after: int
     model: str
 
     @classmethod
@@ -72,11 +90,12 @@ class Physics:
         spec, env, integ = config.lattice, config.environment, config.integrator
         wind = env.wind
         return cls(
-            alpha=spec.alpha, beta=spec.beta, Ct=spec.Ct, dmin=spec.dmin, Cp=spec.Cp,
+            alpha=spec.alpha, beta=spec.beta, max_curvature=spec.max_curvature, Ct=spec.Ct,
+            dmin=spec.dmin, Cp=spec.Cp,
             damping_rate=spec.Cdamping / spec.mass, thickness=spec.thickness,
             flame_height=spec.flame_height, flame_temperature=spec.flame_temperature,
             heat_bin=spec.heat_bin,
-            buoyancy=spec.buoyancy, plasticity=spec.plasticity,
+            buoyancy=spec.buoyancy,
             residual_mass=spec.residual_mass, weakening_time=spec.weakening_time,
             stretch_limit=spec.stretch_limit,
             gravity=np.array(env.gravity, dtype=float),
@@ -85,7 +104,9 @@ class Physics:
             gust_period=1.0 if wind is None else wind.gust_period,
             drag=0.0 if wind is None else wind.drag,
             scheme=integ.scheme, substeps=integ.substeps, max_substeps=integ.max_substeps,
-            iterations=integ.iterations, model=spec.model,
+            iterations=integ.iterations, tolerance=integ.tolerance,
+            max_iterations=integ.max_iterations, refactor_after=integ.refactor_after,
+            model=spec.model,
         )
 
 
@@ -99,7 +120,17 @@ class LatticeModel:
         springs: (S, 2) int64 vertex pairs.
         rest_length: (S,) float64 [m] initial rest lengths.
         stiffness: (S,) float64 [N/m].
-        kind: (S,) int8 STRUCTURAL / SHEAR / FLEXION.
+        kind: (S,) int8 STRUCTURAL / SHEAR / FLEXION / BETWEEN.
+        spring_couples: (S, 2) int64 couples of the two ends.
+        spring_planar: (S,) float64 [m] in-plane length at rest.
+        spring_rise: (S,) float64 [m] length across the faces at rest (0 or thickness).
+        spring_height: (S,) float64 [m] height of the midpoint above the mid-surface.
+        spring_direction2: (S, 2) float64 [1] squared x and y components of the unit
+            in-plane direction (zero for the couple's own spring).
+        mid_edges: (E, 2) int64 couple pairs of the mid-surface's structural edges.
+        mid_edge_length: (E,) float64 [m] their lengths at rest.
+        corner_edges: (E,) bool, mid-surface edges with both couples in a corner
+            quarter-square of side L/4.
         corner: (S,) bool, springs with both ends in a corner quarter-square of side L/4.
         vertex_mass: (V,) float64 [kg] at the start.
         vertex_area: (V,) float64 [m^2] of sheet each vertex stands for (per face).
@@ -121,6 +152,14 @@ class LatticeModel:
     rest_length: np.ndarray
     stiffness: np.ndarray
     kind: np.ndarray
+    spring_couples: np.ndarray
+    spring_planar: np.ndarray
+    spring_rise: np.ndarray
+    spring_height: np.ndarray
+    spring_direction2: np.ndarray
+    mid_edges: np.ndarray
+    mid_edge_length: np.ndarray
+    corner_edges: np.ndarray
     corner: np.ndarray
     vertex_mass: np.ndarray
     vertex_area: np.ndarray
@@ -132,6 +171,12 @@ class LatticeModel:
     corner_weights: tuple[np.ndarray, np.ndarray]
     basis: str
     physics: Physics
+
+    @property
+    def spacing(self) -> tuple[float, float]:
+        """Lattice spacing ``(ax, ay)`` [m] at rest."""
+        return (float(self.rest[1, 0] - self.rest[0, 0]),
+                float(self.rest[self.nx + 1, 1] - self.rest[0, 1]))
 
     @property
     def couples(self) -> int:
@@ -152,11 +197,19 @@ def _pairs(index: np.ndarray, di: int, dj: int) -> np.ndarray:
     return np.stack([a.ravel(), b.ravel()], axis=1)
 
 
-def _spring_lists(nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
-    """All springs and their kinds: in each layer structural, shear and flexion (two apart).
+def _pairs_between(bottom: np.ndarray, top: np.ndarray, di: int, dj: int) -> np.ndarray:
+    """Pairs ``(bottom(i, j), top(i + di, j + dj))`` across the faces."""
+    found = _pairs(bottom, di, dj)
+    found[:, 1] += top[0, 0] - bottom[0, 0]
+    return found
 
-    The layers are held apart by the couple constraint of the integrators, not by
-    springs: a couple always stands across the mid-surface, ``thickness`` long.
+
+def _spring_lists(nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
+    """All springs and their kinds.
+
+    In each layer structural, shear and flexion (two apart); between the layers
+    the couple itself and, crossed, each bottom vertex to the top vertices of
+    its four neighbours (an X-brace between neighbouring couples).
     """
     per_layer = (nx + 1) * (ny + 1)
     grid = np.arange(per_layer).reshape(ny + 1, nx + 1)
@@ -169,7 +222,21 @@ def _spring_lists(nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
                 found = _pairs(index, di, dj)
                 pairs.append(found)
                 kinds.append(np.full(len(found), kind))
+    for di, dj in ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)):
+        found = _pairs_between(grid, grid + per_layer, di, dj)
+        pairs.append(found)
+        kinds.append(np.full(len(found), BETWEEN))
     return np.concatenate(pairs).astype(np.int64), np.concatenate(kinds).astype(np.int8)
+
+
+def bending_stiffness(Kstructure: float, Kshear: float, Kflex: float,
+                      thickness: float) -> float:
+    """Bending stiffness per unit width ``B = t^2 (Ks + Ksh + 4 Kf) / 2`` [N m] (module doc).
+
+    A cantilever of length ``l`` under its weight ``q`` [N/m^2] droops by
+    ``q l^4 / (8 B)`` at its tip (small droop).
+    """
+    return thickness**2 * (Kstructure + Kshear + 4.0 * Kflex) / 2.0
 
 
 def _cell_shares(grid: Grid, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
@@ -203,7 +270,15 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     rest = rest.reshape(-1, 3)
     springs, kind = _spring_lists(nx, ny)
     rest_length = np.linalg.norm(rest[springs[:, 0]] - rest[springs[:, 1]], axis=1)
-    k_of_kind = np.array([spec.Kstructure, spec.Kshear, spec.Kflex])
+    k_between = spec.Kbetween if spec.Kbetween is not None else spec.Kstructure
+    k_of_kind = np.array([spec.Kstructure, spec.Kshear, spec.Kflex, k_between])
+    per_layer = (nx + 1) * (ny + 1)
+    rest_delta = rest[springs[:, 1]] - rest[springs[:, 0]]
+    planar = np.linalg.norm(rest_delta[:, :2], axis=1)
+    direction2 = np.where(planar[:, None] > 0, rest_delta[:, :2] / np.maximum(
+        planar[:, None], 1e-300), 0.0) ** 2
+    grid_index = np.arange(per_layer).reshape(ny + 1, nx + 1)
+    mid_edges = np.concatenate([_pairs(grid_index, 1, 0), _pairs(grid_index, 0, 1)])
     # Each cell's material is shared by the four couples around it with bilinear
     # weights, so every couple has some (even with a lattice as fine as the cells).
     area, weight = _cell_shares(grid, nx, ny)
@@ -227,6 +302,12 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     return LatticeModel(
         nx=nx, ny=ny, rest=rest, springs=springs, rest_length=rest_length,
         stiffness=k_of_kind[kind], kind=kind,
+        spring_couples=springs % per_layer, spring_planar=planar,
+        spring_rise=np.abs(rest_delta[:, 2]),
+        spring_height=0.5 * (rest[springs[:, 0], 2] + rest[springs[:, 1], 2]),
+        spring_direction2=direction2, mid_edges=mid_edges,
+        mid_edge_length=np.linalg.norm(rest[mid_edges[:, 1]] - rest[mid_edges[:, 0]], axis=1),
+        corner_edges=near_corner[mid_edges[:, 0]] & near_corner[mid_edges[:, 1]],
         corner=near_corner[springs[:, 0]] & near_corner[springs[:, 1]],
         vertex_mass=vertex_mass, vertex_area=vertex_area, pinned=pinned.ravel(),
         area_of_cell=np.stack([grid.pad(area[..., k], 0) for k in range(4)], axis=1),

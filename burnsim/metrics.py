@@ -10,6 +10,7 @@ import numpy as np
 from burnsim import cells, ffd
 from burnsim.forces import spring_strain
 from burnsim.lattice import LatticeModel
+from burnsim.materials import material_share
 from burnsim.model import Model
 from burnsim.state import LatticeState, State
 
@@ -59,29 +60,63 @@ def strain_statistics(model: Model, state: State) -> dict[str, float]:
 def lattice_strain(lattice: LatticeModel, ls: LatticeState) -> dict[str, float]:
     """Strain metrics of one lattice [1].
 
-    ``strain_max`` (largest strain), ``strain_mean`` and ``strain_p95`` (of the
-    absolute strain), ``overstretched`` (share past 10%), and the largest strain
-    and overstretched share of the corner springs; springs of burnt material
-    (weight below LIVE_SPRING) are left out.
+    Of the springs, against their rest lengths now (the elastic strain they
+    carry; a curl changes the rest lengths, see :mod:`burnsim.deformation`):
+    ``strain_max`` (largest), ``strain_mean`` and ``strain_p95`` (of the
+    absolute strain) and ``overstretched`` (share past 10%). Of the sheet
+    itself, its mid-surface's edges between neighbouring couples against their
+    initial lengths (what the embedded mesh sees, curl and creep included; the
+    measure a comparison of models uses): ``sheet_strain_max``,
+    ``sheet_strain_mean``, ``sheet_strain_p95``, ``sheet_overstretched``, and
+    over the edges in the corner quarters ``corner_strain_max`` and
+    ``corner_overstretched``. Springs and edges of burnt material (weight below
+    LIVE_SPRING) are left out.
     """
-    strain = spring_strain(ls.positions, lattice.springs, lattice.rest_length)
-    live = ls.spring_weight >= LIVE_SPRING
-    every, corner = strain[live], strain[live & lattice.corner]
+    strain = spring_strain(ls.positions, lattice.springs, ls.rest_length)
+    every = strain[ls.spring_weight >= LIVE_SPRING]
     if every.size == 0:
         return dict.fromkeys(STRAIN_METRICS, 0.0)
     size = np.abs(every)
+    sheet, live = sheet_strain(lattice, ls)
+    corner = sheet[live & lattice.corner_edges]
+    sheet = sheet[live]
     return {
         "strain_max": float(every.max()),
         "strain_mean": float(size.mean()),
         "strain_p95": float(np.percentile(size, 95)),
         "overstretched": float(np.mean(every > OVERSTRETCH)),
-        "corner_strain_max": float(corner.max()) if corner.size else 0.0,
+        **_strain_summary("sheet_", sheet),
+        "corner_strain_max": _or_zero(corner, np.max),
         "corner_overstretched": float(np.mean(corner > OVERSTRETCH)) if corner.size else 0.0,
     }
 
 
+def _strain_summary(prefix: str, strain: np.ndarray) -> dict[str, float]:
+    size = np.abs(strain)
+    if not size.size:
+        return {f"{prefix}{key}": 0.0 for key in ("strain_max", "strain_mean", "strain_p95",
+                                                  "overstretched")}
+    return {f"{prefix}strain_max": float(strain.max()),
+            f"{prefix}strain_mean": float(size.mean()),
+            f"{prefix}strain_p95": float(np.percentile(size, 95)),
+            f"{prefix}overstretched": float(np.mean(strain > OVERSTRETCH))}
+
+
+def sheet_strain(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, np.ndarray]:
+    """Strain (E,) [1] of the mid-surface's edges against their initial lengths, and
+    which of them (E,) bool still have material at both ends."""
+    layers = ls.positions.reshape(2, -1, 3)
+    mid = 0.5 * (layers[0] + layers[1])
+    edges = lattice.mid_edges
+    length = np.linalg.norm(mid[edges[:, 1]] - mid[edges[:, 0]], axis=1)
+    share = material_share(ls.burnt_per_area, lattice.cells_per_area)[:lattice.couples]
+    live = np.minimum(share[edges[:, 0]], share[edges[:, 1]]) >= LIVE_SPRING
+    return (length - lattice.mid_edge_length) / lattice.mid_edge_length, live
+
+
 STRAIN_METRICS = ("strain_max", "strain_mean", "strain_p95", "overstretched",
-                  "corner_strain_max", "corner_overstretched")
+                  "sheet_strain_max", "sheet_strain_mean", "sheet_strain_p95",
+                  "sheet_overstretched", "corner_strain_max", "corner_overstretched")
 
 
 def kinetic_energy(model: Model, state: State) -> float:
@@ -121,6 +156,12 @@ def max_out_of_plane(model: Model, state: State) -> float:
     return _or_zero(np.abs(_normal_displacement(model, state)), np.max)
 
 
+def lift(model: Model, state: State) -> float:
+    """Largest rise along the rest normal of the material still on the sheet [m]
+    (cells not burnt; 0 once all have burnt): how far a curl lifts the sheet."""
+    return _or_zero(_normal_displacement(model, state), np.max)
+
+
 def mean_height(model: Model, state: State) -> float:
     """Mean displacement of the cell centres along the rest normal [m] (cells not burnt)."""
     return _or_zero(_normal_displacement(model, state), np.mean)
@@ -133,6 +174,7 @@ def _or_zero(values: np.ndarray, reduce: Callable[[np.ndarray], float]) -> float
 LATTICE_METRICS: dict[str, Metric] = {
     "kinetic_energy": kinetic_energy,
     "max_out_of_plane": max_out_of_plane,
+    "lift": lift,
     "mean_height": mean_height,
 }
 

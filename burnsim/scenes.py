@@ -11,6 +11,7 @@ from burnsim.integrators import (
     ProjectiveSolver,
     auto_substeps,
     explicit_step,
+    implicit_step,
     symplectic_step,
 )
 from burnsim.model import Model, build_model
@@ -28,7 +29,7 @@ TABLE_1 = {
 
 def lattice_config(mass=0.45, damping=1.7, k=(0.05, 0.05, 0.05), scale=1.0, n=8, dt=1 / 30,
                    scheme="symplectic", gravity=(0.0, 0.0, 0.0), pins=(), substeps=None,
-                   max_substeps=2000, **lattice) -> Experiment:
+                   max_substeps=2000, thickness=0.02, **lattice) -> Experiment:
     """A 0.3 m sheet with an ``n x n`` lattice that never catches fire (it starts at
     t = 1000 s): springs ``k`` times ``scale`` [N/m], no ground."""
     raw = {
@@ -37,7 +38,7 @@ def lattice_config(mass=0.45, damping=1.7, k=(0.05, 0.05, 0.05), scale=1.0, n=8,
         "dt": dt,
         "sheet": {"side": 0.3, "cells": max(16, n), "material": {"V0": 1.0}},
         "ignition": {"points": [{"x": 0.15, "y": 0.15, "time": 1000.0}]},
-        "lattice": {"nx": n, "ny": n, "mass": mass, "Cdamping": damping,
+        "lattice": {"nx": n, "ny": n, "mass": mass, "Cdamping": damping, "thickness": thickness,
                     "Kstructure": k[0] * scale, "Kshear": k[1] * scale, "Kflex": k[2] * scale,
                     **lattice},
         "integrator": {"scheme": scheme, "substeps": substeps, "max_substeps": max_substeps},
@@ -71,7 +72,8 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
     physics = lattice.physics
     gravity = dyn.mass[:, None] * physics.gravity[None, :]
     scheme = scheme or physics.scheme
-    solver = ls.solver or ProjectiveSolver(lattice.springs, len(x))
+    solver = ls.solver if scheme == physics.scheme else (
+        ProjectiveSolver(lattice.springs, len(x)) if scheme == "projective" else None)
     substeps = physics.substeps or auto_substeps(dyn, config.dt, physics.max_substeps)
 
     def total():
@@ -86,6 +88,8 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
                 explicit_step(x, v, gravity, dyn, config.dt)
             elif scheme == "projective":
                 solver.step(x, v, gravity, dyn, config.dt, physics.iterations)
+            elif scheme == "implicit":
+                implicit_step(solver, x, v, gravity, dyn, config.dt)
             else:
                 symplectic_step(x, v, gravity, dyn, config.dt, substeps)
             energy.append(total())

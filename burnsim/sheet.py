@@ -11,17 +11,30 @@ import math
 import numpy as np
 
 from burnsim import deformation, ffd, forces, heat, materials, melek, particles, spread
-from burnsim.integrators import Dynamics, auto_substeps, explicit_step, symplectic_step
+from burnsim.integrators import (
+    Dynamics,
+    auto_substeps,
+    explicit_step,
+    implicit_step,
+    symplectic_step,
+)
 from burnsim.lattice import LatticeModel
 from burnsim.metrics import LIVE_SPRING
 from burnsim.model import Model
 from burnsim.state import LatticeState, State
 
 
-def burning_geometry(model: Model, state: State) -> tuple[np.ndarray, np.ndarray]:
-    """Centres (K, 3) [m] and unit normals (K, 3) of the burning cells."""
+def burning_geometry(model: Model, state: State,
+                     ls: LatticeState | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (K, 3) [m] and unit normals (K, 3) of the burning cells: on the sheet the
+    fire follows, or on the sheet that lattice ``ls`` embeds (a comparison's baseline)."""
     burning = state.cells.burning
-    return state.centres[burning], state.normals[burning]
+    if ls is None or ls is state.lattice:
+        return state.centres[burning], state.normals[burning]
+    rows, cols = model.grid.from_padded_index(burning)
+    lattice = model.lattice
+    return ffd.deform_at(*lattice.centre_weights, rows, cols,
+                         ls.positions.reshape(lattice.grid_shape()))
 
 
 def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[LatticeState],
@@ -30,22 +43,28 @@ def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[Lattic
 
     The fire particles heat the vertices when the scene has them; without
     particles a burning cell heats as a point ``flame_height`` above its top
-    face. Pyrolysis comes from the cell's top face (where it burns). Every
-    lattice (ours, and Melek's in a comparison) sees the same sources.
+    face. Pyrolysis comes from the cell's top face (where it burns). A cell's
+    flame and pyrolysis weigh its area over that of a cell at N = 128, so the
+    heat of a scene does not depend on its resolution. Each lattice (ours, and
+    Melek's in a comparison) is heated by the burning cells on its own sheet;
+    the particles, emitted from the sheet the fire follows, heat both.
     """
     physics = model.lattice.physics
-    centres, normals = burning_geometry(model, state)
-    top_face = heat.flame_points(centres, normals, 0.5 * physics.thickness)
-    faces, count = heat.bin_sources(top_face, np.ones(len(top_face)), physics.heat_bin)
-    if model.particles is None:
-        flames = heat.flame_points(top_face, normals, physics.flame_height)
-        flames, temperature = heat.bin_sources(
-            flames, np.full(len(flames), physics.flame_temperature), physics.heat_bin)
+    # One source per burning cell at the paper's resolution: a finer grid's cells weigh less.
+    share = model.grid.paper_cell_share()
     for ls in lattices:
+        centres, normals = burning_geometry(model, state, ls)
+        top_face = heat.flame_points(centres, normals, 0.5 * physics.thickness)
+        faces, count = heat.bin_sources(top_face, np.full(len(top_face), share),
+                                        physics.heat_bin)
         if model.particles is not None:
             ls.heat = particles.heat_to_vertices(state.particles, model.particles,
                                                  ls.positions, physics.Ct, physics.dmin, dt)
         else:
+            flames = heat.flame_points(top_face, normals, physics.flame_height)
+            flames, temperature = heat.bin_sources(
+                flames, np.full(len(flames), share * physics.flame_temperature),
+                physics.heat_bin)
             ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct,
                                          physics.dmin, dt)
         ls.pyrolysis = heat.pyrolysis_received(faces, ls.positions, physics.Cp, physics.dmin,
@@ -65,43 +84,57 @@ def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float
     return total
 
 
-def rotations(lattice: LatticeModel, ls: LatticeState, dt: float) -> np.ndarray | None:
-    """Eqs. (4)-(6): D per couple (stored in ``ls.rotation``) and the line directions
-    ``(ny + 1, nx + 1)`` bool; None when nothing turns this step."""
+def rotations(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, np.ndarray]:
+    """Eqs. (4)-(6): the face strain difference ``de`` (C,) [1] of this step and the
+    line directions (C,) bool (along Y); ``ls.rotation`` keeps the turn D [rad]."""
     physics = lattice.physics
     share = materials.material_share(ls.burnt_per_area, lattice.cells_per_area)
     # Ash does not crumple: D fades with the material left at the couple.
-    ls.rotation = share[:lattice.couples] * deformation.couple_deformation(
-        ls.heat, ls.pyrolysis, physics.alpha, physics.beta, dt)
-    if not ls.rotation.any():
-        return None
+    difference = share[:lattice.couples] * deformation.face_strain_difference(
+        ls.heat, ls.pyrolysis, physics.alpha, physics.beta)
     shape = (lattice.ny + 1, lattice.nx + 1)
     ignited = (ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0)).reshape(shape)
-    return deformation.axis_along_y(ignited)
+    along_y = deformation.axis_along_y(ignited).ravel()
+    ls.rotation = deformation.turn_angle(difference, along_y, lattice.spacing,
+                                         physics.thickness)
+    return difference, along_y
 
 
-def crumple(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
-    """Eqs. (4)-(8), ours: D turns the adjacent couples; they move by the crumple
-    force's displacement over the step (in place)."""
-    along_y = rotations(lattice, ls, dt)
-    if along_y is None:
+def curl(lattice: LatticeModel, ls: LatticeState) -> bool:
+    """Eqs. (4)-(6): this step's D becomes rest curvature; False when nothing turned."""
+    difference, along_y = rotations(lattice, ls)
+    if not difference.any():
+        return False
+    physics = lattice.physics
+    deformation.accumulate_curvature(ls.curvature, difference, along_y, physics.thickness,
+                                     physics.max_curvature)
+    return True
+
+
+def curl_rest_shape(lattice: LatticeModel, ls: LatticeState) -> None:
+    """Eqs. (4)-(8), ours: the curvature turns into the springs' rest lengths."""
+    if curl(lattice, ls):
+        ls.rest_length = deformation.rest_lengths(
+            ls.curvature, lattice.spring_couples, lattice.spring_planar, lattice.spring_rise,
+            lattice.spring_height, lattice.spring_direction2)
+
+
+def melek_chain(model: Model, ls: LatticeState, dt: float) -> None:
+    """The Melek baseline: the lattice rebuilt from rest by the chain of exact folds."""
+    if not curl(model.lattice, ls):
         return
-    grid_shape = lattice.grid_shape()
-    moved = deformation.crumple_displacements(
-        ls.positions.reshape(grid_shape), ls.rotation.reshape(grid_shape[1:3]), along_y,
-        ls.mass.reshape(grid_shape[:3]))
-    ls.positions += np.where(lattice.pinned[:, None], 0.0, moved.reshape(-1, 3))
-
-
-def melek_turn(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
-    """The Melek baseline: D turns the whole far side of every line rigidly (in place)."""
-    along_y = rotations(lattice, ls, dt)
-    if along_y is None:
-        return
-    grid_shape = lattice.grid_shape()
-    moved = melek.far_side_displacements(ls.positions.reshape(grid_shape),
-                                         ls.rotation.reshape(grid_shape[1:3]), along_y)
-    ls.positions += np.where(lattice.pinned[:, None], 0.0, moved.reshape(-1, 3))
+    lattice = model.lattice
+    shape = lattice.grid_shape()
+    source = model.sources[0]
+    point = (source.segment.mean(axis=0) if source.mask is None else
+             (np.argwhere(source.mask).mean(axis=0)[::-1] + 0.5) * model.grid.spacing)
+    side = model.grid.cols * model.grid.spacing
+    folded = melek.chain_lattice(lattice.rest.reshape(shape), ls.curvature.reshape(
+        shape[1], shape[2], 2), lattice.spacing,
+        melek.chain_origin(point, lattice.nx, lattice.ny, side), lattice.physics.ground)
+    moved = np.where(lattice.pinned[:, None], lattice.rest, folded.reshape(-1, 3))
+    ls.velocities = (moved - ls.positions) / dt
+    ls.positions = moved
 
 
 def lose_material(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
@@ -122,7 +155,6 @@ def dynamics(lattice: LatticeModel, ls: LatticeState) -> Dynamics:
     return Dynamics(mass=ls.mass, inverse_mass=inverse, damping=physics.damping_rate * ls.mass,
                     springs=lattice.springs, rest_length=ls.rest_length,
                     stiffness=lattice.stiffness * ls.spring_weight,
-                    couples=(lattice.ny + 1, lattice.nx + 1), thickness=physics.thickness,
                     ground=physics.ground, stretch_limit=physics.stretch_limit,
                     live_springs=ls.spring_weight >= LIVE_SPRING)
 
@@ -135,22 +167,11 @@ def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt:
         explicit_step(ls.positions, ls.velocities, external, dyn, dt)
     elif physics.scheme == "projective":
         ls.solver.step(ls.positions, ls.velocities, external, dyn, dt, physics.iterations)
+    elif physics.scheme == "implicit":
+        implicit_step(ls.solver, ls.positions, ls.velocities, external, dyn, dt)
     else:
         substeps = physics.substeps or auto_substeps(dyn, dt, physics.max_substeps)
         symplectic_step(ls.positions, ls.velocities, external, dyn, dt, substeps)
-
-
-def keep_curls(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
-    """Plastic flow of the springs in areas that caught fire or are turning (pyrolysis
-    changes the material where the heat bends it)."""
-    ignited = ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0)
-    turning = np.abs(ls.rotation) / (deformation.MAX_ROTATION_RATE * dt)
-    share = np.tile(np.clip(np.maximum(ignited, turning), 0.0, 1.0), 2)
-    plastic = np.maximum(share[lattice.springs[:, 0]], share[lattice.springs[:, 1]])
-    length = np.linalg.norm(ls.positions[lattice.springs[:, 1]]
-                            - ls.positions[lattice.springs[:, 0]], axis=1)
-    materials.relax_rest_lengths(ls.rest_length, length, plastic,
-                                 lattice.physics.plasticity, dt)
 
 
 def embed_sheet(model: Model, state: State) -> None:
@@ -167,18 +188,17 @@ def embed_sheet(model: Model, state: State) -> None:
 
 
 def step_ours(lattice: LatticeModel, ls: LatticeState, time: float, dt: float) -> None:
-    """Ours: crumple, forces, material loss, integration, plastic flow."""
-    crumple(lattice, ls, dt)
+    """Ours: curl into the rest shape, forces, material loss, integration."""
+    curl_rest_shape(lattice, ls)
     external = outer_forces(lattice, ls, time, dt)
     lose_material(lattice, ls, dt)
     integrate(lattice, ls, external, dt)
-    keep_curls(lattice, ls, dt)
 
 
-def step_melek(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
-    """Melek's: rigid turns of the far sides, nothing else (material loss for the metrics)."""
-    melek_turn(lattice, ls, dt)
-    lose_material(lattice, ls, dt)
+def step_melek(model: Model, ls: LatticeState, dt: float) -> None:
+    """Melek's: the chain of rigid folds, nothing else (material loss for the metrics)."""
+    melek_chain(model, ls, dt)
+    lose_material(model.lattice, ls, dt)
 
 
 def deform(model: Model, state: State, ignited: np.ndarray, burnt: np.ndarray,
@@ -193,9 +213,9 @@ def deform(model: Model, state: State, ignited: np.ndarray, burnt: np.ndarray,
                                  lattice.area_weight, burnt)
     receive_heat_and_pyrolysis(model, state, lattices, dt)
     if lattice.physics.model == "melek":
-        step_melek(lattice, state.lattice, dt)
+        step_melek(model, state.lattice, dt)
     else:
         step_ours(lattice, state.lattice, state.time, dt)
     if state.baseline is not None:
-        step_melek(lattice, state.baseline, dt)
+        step_melek(model, state.baseline, dt)
     embed_sheet(model, state)

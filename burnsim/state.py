@@ -8,10 +8,21 @@ import numpy as np
 
 from burnsim import spread
 from burnsim.cells import Cells
+from burnsim.implicit import ImplicitSolver
 from burnsim.integrators import ProjectiveSolver
 from burnsim.lattice import LatticeModel
 from burnsim.model import Model
 from burnsim.particles import Particles
+
+
+def make_solver(lattice: LatticeModel, count: int) -> ProjectiveSolver | ImplicitSolver | None:
+    """The stateful solver of the lattice's scheme, or None for the stateless ones."""
+    physics = lattice.physics
+    if physics.scheme == "projective":
+        return ProjectiveSolver(lattice.springs, count)
+    if physics.scheme == "implicit":
+        return ImplicitSolver(physics.tolerance, physics.max_iterations, physics.refactor_after)
+    return None
 
 
 @dataclass
@@ -21,15 +32,18 @@ class LatticeState:
     Attributes:
         positions: (V, 3) float64 [m].
         velocities: (V, 3) float64 [m/s].
-        rest_length: (S,) float64 [m], changed by plastic flow.
+        rest_length: (S,) float64 [m] of the rest shape, curled by the fire (eqs. 4-8).
+        curvature: (C, 2) float64 [1/m] rest curvature of each couple, bending in the
+            x-z and y-z planes, accumulated from D.
         mass: (V,) float64 [kg], falling as the material burns away.
         spring_weight: (S,) float64 in [0, 1], stiffness share left.
         ignited_per_area: (C,) float64 cells of each area that caught fire.
         burnt_per_area: (C,) float64 cells of each area burnt out.
         heat: (V,) float64 heat received in the last step, eq. (2).
         pyrolysis: (V,) float64 pyrolysis received in the last step, eq. (3).
-        rotation: (C,) float64 [rad] D of the last step, eq. (6).
-        solver: the projective solver (its factorisation), when that scheme is used.
+        rotation: (C,) float64 [rad] the turn D of the last step, eq. (6).
+        solver: the projective or implicit solver (its factorisation), when that
+            scheme is used.
     """
 
     positions: np.ndarray
@@ -42,17 +56,17 @@ class LatticeState:
     heat: np.ndarray
     pyrolysis: np.ndarray
     rotation: np.ndarray
-    solver: ProjectiveSolver | None
+    curvature: np.ndarray
+    solver: ProjectiveSolver | ImplicitSolver | None
 
     @classmethod
     def at_rest(cls, lattice: LatticeModel) -> LatticeState:
         count, couples = len(lattice.rest), lattice.couples
-        solver = (ProjectiveSolver(lattice.springs, count)
-                  if lattice.physics.scheme == "projective" else None)
+        solver = make_solver(lattice, count)
         return cls(lattice.rest.copy(), np.zeros((count, 3)), lattice.rest_length.copy(),
                    lattice.vertex_mass.copy(), np.ones(len(lattice.springs)),
                    np.zeros(couples), np.zeros(couples), np.zeros(count), np.zeros(count),
-                   np.zeros(couples), solver)
+                   np.zeros(couples), np.zeros((couples, 2)), solver)
 
 
 @dataclass

@@ -43,45 +43,25 @@ def test_flat_sheet_stays_flat_without_deformation_coefficients():
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_hotter_top_face_bends_the_sheet_toward_it(sign):
     # A centre point heats most at the centre: the sheet cups toward the hot face.
-    result = burning_sheet(alpha=sign * 2e-6, steps=45)
+    result = burning_sheet(alpha=sign * 5e-9, steps=45)
     centre, rim = centre_and_rim(result)
     assert sign * (rim - centre) > 1e-3
-
-
-@pytest.mark.parametrize("sign", [1.0, -1.0])
-def test_crumple_turns_the_neighbours_toward_the_hotter_face(sign):
-    from burnsim.scenes import lattice_config, lattice_scene
-
-    model, state, _ = lattice_scene(lattice_config(n=8))
-    lattice = model.lattice
-    shape = lattice.grid_shape()
-    positions = state.lattice.positions.reshape(shape)
-    mass = state.lattice.mass.reshape(shape[:3])
-    rotation = np.zeros(shape[1:3])
-    rotation[4, 4] = sign * 0.05
-    along_y = np.ones(shape[1:3], bool)
-    moved = deformation.crumple_displacements(positions, rotation, along_y, mass)
-    arm = 0.3 / 8
-    for i in (3, 5):  # the couples across the line x = x_4 (parallel to Y)
-        np.testing.assert_allclose(moved[:, 4, i, 2], sign * arm * np.sin(0.05), rtol=0.05)
-    assert sign * moved[:, 4, 4, 2].mean() < 0  # the couple on the line goes the other way
-    np.testing.assert_allclose(np.sum(mass[..., None] * moved, axis=(0, 1, 2)), 0.0,
-                               atol=1e-15)  # internal: the centre of mass stays
-    untouched = np.ones(shape[1:3], bool)
-    untouched[4, 3:6] = False
-    assert np.abs(moved[:, untouched]).max() == 0.0
 
 
 def test_deformation_follows_the_face_difference():
     heat = np.array([1.0, 2.0, 3.0, 5.0, 2.0, 3.0])  # bottom layer, then top (3 couples)
     pyro = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])
-    rotation = deformation.couple_deformation(heat, pyro, alpha=0.1, beta=0.01, dt=1.0)
-    np.testing.assert_allclose(rotation, 0.1 * np.array([4.0, 0.0, 0.0]) + 0.01)
-    assert (deformation.couple_deformation(heat, pyro, 1e9, 0.0, dt=0.01) <= 0.1 + 1e-12).all()
+    difference = deformation.face_strain_difference(heat, pyro, alpha=0.1, beta=0.01)
+    np.testing.assert_allclose(difference, 0.1 * np.array([4.0, 0.0, 0.0]) + 0.01)
+    # No hidden cap: a thousand times alpha gives a thousand times the difference.
+    np.testing.assert_allclose(deformation.face_strain_difference(heat, 0 * pyro, 100.0, 0.0),
+                               [400.0, 0.0, 0.0])
+    turn = deformation.turn_angle(difference, np.array([True, False, True]), (0.02, 0.01), 0.5)
+    np.testing.assert_allclose(turn, difference * np.array([0.02, 0.01, 0.02]) / 1.0)
 
 
 def test_bend_grows_while_the_fire_spreads():
-    result = burning_sheet(alpha=2e-6, steps=60)
+    result = burning_sheet(alpha=5e-9, steps=60)
     out = result.metrics["max_out_of_plane"]
     assert out[:20].mean() < out[20:40].mean() < out[40:60].mean()
 
@@ -108,7 +88,7 @@ def test_spring_weights_never_jump():
 def test_deformation_changes_where_the_fire_goes():
     flat = burning_sheet(steps=60, extra={"sheet": {
         "side": 0.3, "cells": 32, "material": {"V0": 20.0, "Cv": 2.0, "burn_duration": 4.0}}})
-    bent = burning_sheet(alpha=5e-6, steps=60, extra={"sheet": {
+    bent = burning_sheet(alpha=4e-8, steps=60, extra={"sheet": {
         "side": 0.3, "cells": 32, "material": {"V0": 20.0, "Cv": 2.0, "burn_duration": 4.0}}})
     assert bent.metrics["max_out_of_plane"][-1] > 5e-3
     # Slopes slow the fire (eq. 1): the bent sheet has burnt less.
@@ -140,11 +120,12 @@ def test_strain_metrics_on_known_stretches():
     model, state = hand_built(scale_x=1.2)
     lattice = model.lattice
     rest_delta = lattice.rest[lattice.springs[:, 1]] - lattice.rest[lattice.springs[:, 0]]
-    along_x = np.abs(rest_delta[:, 1]) < 1e-12
+    along_x = (np.abs(rest_delta[:, 1]) < 1e-12) & (np.abs(rest_delta[:, 0]) > 1e-12)
     diagonal = (np.abs(rest_delta[:, 0]) > 1e-12) & ~along_x
     stretched = metrics.strain_statistics(model, state)
     assert stretched["strain_max"] == pytest.approx(0.2)
-    # Along x: exactly 20%; along y: none; diagonals (1.2^2 + 1) / 2 under the root: 10.5%.
+    # Along x: exactly 20% (crossed between the faces, with their small rise, nearly);
+    # along y and across the faces: none; diagonals (1.2^2 + 1) / 2 under the root: 10.5%.
     assert stretched["overstretched"] == pytest.approx(np.mean(along_x | diagonal))
     assert stretched["corner_strain_max"] == pytest.approx(0.2)
     assert stretched["strain_p95"] == pytest.approx(0.2)

@@ -16,23 +16,52 @@ def pairwise(points):
     return np.linalg.norm(points[:, None] - points[None, :], axis=-1)
 
 
-@pytest.mark.parametrize("along_y", [True, False])
-def test_melek_turns_the_far_side_rigidly(along_y):
-    model, state, _ = lattice_scene(lattice_config(n=8))
-    shape = model.lattice.grid_shape()
-    positions = state.lattice.positions.reshape(shape)
-    rotation = np.zeros(shape[1:3])
-    rotation[3, 5] = 0.2
-    moved = melek.far_side_displacements(positions, rotation, np.full(shape[1:3], along_y))
-    after = positions + moved
-    jj, ii = np.mgrid[0:shape[1], 0:shape[2]]
-    offset = (ii - 5) if along_y else (jj - 3)
-    for side in (offset > 0, offset < 0):
-        before_part, after_part = positions[:, side].reshape(-1, 3), after[:, side].reshape(-1, 3)
-        np.testing.assert_allclose(pairwise(after_part), pairwise(before_part), atol=1e-12)
-        assert np.abs(moved[:, side]).max() > 1e-3  # it did turn
-        assert (moved[:, side, 2] > 0).all()  # toward the top face, on both sides
-    assert np.abs(moved[:, offset == 0]).max() == 0.0  # the line itself stays
+def rest_grid(n=8):
+    model, state, _ = lattice_scene(lattice_config(n=n))
+    return model.lattice, state.lattice.positions.reshape(model.lattice.grid_shape())
+
+
+def test_one_fold_turns_the_far_side_rigidly_toward_the_top():
+    lattice, rest = rest_grid()
+    angles = np.zeros(rest.shape[1:3])
+    angles[:, 5] = 0.2
+    folded = melek.fold_columns(rest, angles, origin=2)
+    far, near = folded[:, :, 6:].reshape(-1, 3), folded[:, :, :6].reshape(-1, 3)
+    np.testing.assert_allclose(pairwise(far), pairwise(rest[:, :, 6:].reshape(-1, 3)),
+                               atol=1e-12)
+    np.testing.assert_allclose(near, rest[:, :, :6].reshape(-1, 3), atol=1e-15)
+    assert (folded[:, :, 6:, 2] > rest[:, :, 6:, 2] + 1e-3).all()  # toward the top face
+
+
+def mid_edge_lengths(lattice, grid):
+    mid = grid.mean(axis=0).reshape(-1, 3)
+    return np.linalg.norm(mid[lattice.mid_edges[:, 1]] - mid[lattice.mid_edges[:, 0]], axis=1)
+
+
+@pytest.mark.parametrize("bend", ["x", "y"])
+def test_a_chain_of_many_small_turns_keeps_its_lengths_exactly(bend):
+    lattice, rest = rest_grid(16)
+    rng = np.random.default_rng(3)
+    curvature = np.zeros(rest.shape[1:3] + (2,))
+    curvature[..., "xy".index(bend)] = rng.uniform(5, 15, curvature.shape[:2])  # ~3 rad
+    folded = melek.chain_lattice(rest, curvature, lattice.spacing, (8, 8), None)
+    along = lattice.mid_edges[:, 1] - lattice.mid_edges[:, 0] == 1  # edges along x
+    keep = along if bend == "x" else ~along
+    np.testing.assert_allclose(mid_edge_lengths(lattice, folded)[keep],
+                               lattice.mid_edge_length[keep], rtol=1e-9)
+    thickness = np.linalg.norm(folded[1] - folded[0], axis=-1)  # couples are rigid
+    np.testing.assert_allclose(thickness, np.linalg.norm(rest[1] - rest[0], axis=-1),
+                               rtol=1e-9)
+    assert np.ptp(folded[..., 2]) > 0.05  # it did fold
+
+
+def test_folds_about_x_and_y_compound_and_strain_the_corners_most():
+    lattice, rest = rest_grid(16)
+    curvature = np.full(rest.shape[1:3] + (2,), 6.0)  # the same curl both ways everywhere
+    folded = melek.chain_lattice(rest, curvature, lattice.spacing, (8, 8), None)
+    strain = np.abs(mid_edge_lengths(lattice, folded) / lattice.mid_edge_length - 1)
+    corner = lattice.corner_edges
+    assert strain[corner].max() > 0.1 and strain[corner].max() > 2 * strain[~corner].mean()
 
 
 def comparison_config(**extra):
@@ -46,11 +75,17 @@ def compared():
     return simulate(comparison_config())
 
 
-def test_corners_overstretch_more_under_melek(compared):
+def test_corners_overstretch_under_melek_and_nothing_explodes(compared):
+    metrics = compared.metrics
+    ours, theirs = metrics["ours/corner_strain_max"], metrics["melek/corner_strain_max"]
+    assert theirs.max() >= 2 * ours.max()  # Fig. 6(a): the corners overstretch
+    assert ours.max() <= 0.15  # ours keeps its corners
     final = compared.final_metrics()
-    assert final["melek/corner_strain_max"] > final["ours/corner_strain_max"]
-    assert final["melek/corner_overstretched"] > final["ours/corner_overstretched"]
-    assert final["melek/overstretched"] > final["ours/overstretched"]
+    assert final["melek/sheet_overstretched"] > final["ours/sheet_overstretched"]
+    side = compared.config.sheet.side
+    for ls in (compared.state.lattice, compared.state.baseline):  # both stay in the scene
+        assert np.isfinite(ls.positions).all()
+        assert (np.abs(ls.positions - side / 2) < 1.5 * side).all()
 
 
 def test_both_models_see_the_same_fire(compared):
@@ -68,7 +103,8 @@ def test_comparison_is_recorded_side_by_side(tmp_path):
     assert {"/ours/sheet/mesh", "/melek/sheet/mesh", "/ours/lattice/vertices",
             "/melek/lattice/vertices"} <= entities
     series = read_metrics(store)
-    for name in ("ours/strain_max", "melek/strain_max", "melek/corner_overstretched"):
+    for name in ("ours/sheet_strain_max", "melek/sheet_strain_max",
+                 "melek/corner_overstretched"):
         np.testing.assert_array_equal(series[name][1], result.metrics[name][series[name][0]])
 
 

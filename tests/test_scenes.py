@@ -22,12 +22,44 @@ def runs():
             for name in ("paper", "cloth", "hard-paper", "curtain")}
 
 
-def test_paper_curls_while_the_fire_spreads(runs):
-    metrics = runs["paper"].metrics
-    out, burnt = metrics["max_out_of_plane"], metrics["ignited_fraction"]
-    assert burnt[240] > burnt[120] > burnt[60] > 0
-    assert out[60] < out[120] < out[240]
-    assert out[240] > 0.02  # centimetres of curl on a 30 cm sheet
+PAPER = ["sheet.cells=32"]  # the lattice as in the scene (17 x 17 x 2); coarser cells only
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return simulate(load_experiment("paper", PAPER))
+
+
+def lift_at(result, seconds):
+    return result.metrics["lift"][round(seconds / result.model.dt)]
+
+
+def test_paper_curls_up_from_its_table_and_the_curl_stays(paper):
+    lift = paper.metrics["lift"]
+    assert lift_at(paper, 20) >= 0.02  # the rim rises centimetres off the table
+    assert lift[-1] >= 0.5 * lift.max()  # the curl stays when the fire has gone
+    assert paper.metrics["sheet_strain_p95"].max() <= 0.10  # the material keeps its size
+    model, ls = paper.model, paper.state.lattice
+    ground = model.lattice.physics.ground
+    assert ls.positions[:, 2].min() >= ground - 1e-9  # on the table, never through it
+    side = paper.config.sheet.side  # the flaps curl up and over; none slides off the table
+    assert (ls.positions[:, :2] > -0.2 * side).all() and (ls.positions[:, :2] < 1.2 * side).all()
+
+
+def test_paper_curl_does_not_depend_on_dt(paper):
+    fine = simulate(load_experiment("paper", PAPER + [f"dt={paper.model.dt / 2!r}"],
+                                    steps=1200))
+    assert lift_at(fine, 20) == pytest.approx(lift_at(paper, 20), rel=0.15)
+
+
+def test_paper_curl_comes_from_the_heat(paper):
+    alpha = paper.config.lattice.alpha
+    none = simulate(load_experiment("paper", PAPER + ["lattice.alpha=0", "lattice.beta=0"],
+                                    steps=600))
+    quarter = simulate(load_experiment("paper", PAPER + [f"lattice.alpha={alpha / 4!r}"],
+                                       steps=600))
+    assert none.metrics["lift"].max() < 0.005
+    assert lift_at(quarter, 20) < 0.5 * lift_at(paper, 20)
 
 
 def test_cloth_ends_lower_than_paper(runs):

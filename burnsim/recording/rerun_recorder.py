@@ -67,7 +67,7 @@ def sheets(model: Model) -> list[tuple[str, str]]:
 def comparison_blueprint() -> rrb.Blueprint:
     """Side by side: the cells, the two sheets, and both models' strain in one plot."""
     strain = [f"/metrics/{name}/{key}" for name in ("ours", "melek")
-              for key in ("strain_max", "corner_strain_max", "overstretched")]
+              for key in ("sheet_strain_max", "corner_strain_max", "sheet_overstretched")]
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial2DView(name="cells", origin="/sheet/cells"),
@@ -121,8 +121,12 @@ class RerunRecorder(Recorder):
         self._metric_rows: list[tuple[int, float, dict[str, float]]] = []
 
     def open(self, run: RunInfo, model: Model) -> None:
+        # One chunk per logged row: chunk boundaries follow the data, never the clock, so the
+        # same run gives recordings that compare equal.
+        batching = rr.ChunkBatcherConfig(flush_num_rows=1, flush_num_bytes=2**40,
+                                         flush_tick=3600.0)
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=f"{run.experiment}-"
-                                    f"{run.config_hash}")
+                                    f"{run.config_hash}", batcher_config=batching)
         stream.set_log_time_enabled(False)
         try:
             layout = comparison_blueprint() if len(sheets(model)) > 1 else blueprint()

@@ -1,0 +1,222 @@
+"""Linearised backward Euler for the lattice (Baraff-Witkin), solved by preconditioned CG.
+
+One step of ``h`` solves, for the velocity change ``dv`` of the free vertices,
+
+    (M + h C + h^2 K) dv = h (f(x) - h K v)
+
+with ``M`` the masses, ``C`` the damping of eq. (12), ``f`` every force at the
+start of the step and ``K = -df/dx`` the springs' stiffness matrix, then sets
+``v += dv``, ``x += h v``. Per spring, with ``e`` the unit direction, ``l`` its
+length and ``l0`` its rest length, the 3 x 3 block is
+
+    K_s = k (e e^T + max(0, 1 - l0 / l) (I - e e^T))
+
+(the transverse term of a compressed spring is dropped, so ``K`` stays positive
+semi-definite and the system positive definite: stable at any step).
+
+The system is solved matrix-free by conjugate gradients, preconditioned with a
+sparse LU factorisation of the same system taken at an earlier step. The
+sheet's shape, masses and stiffness change slowly, so an old factor stays a
+good preconditioner; it is rebuilt when CG needs more than ``refactor_after``
+iterations (and on the first step, or when ``h`` or the pinned set changes).
+Contact with the ground is part of the solve (as in Baraff and Witkin's
+filtered CG): a vertex resting on the ground plane has its vertical velocity
+held at zero within the step, unless the table would have to pull it down to
+do so, in which case it is released and the step solved again. A table that
+only pushed the sheet back after a step would let gravity press a light sheet
+into it by ``g h^2`` every step and flatten a curl by an amount that depends
+on ``h``.
+
+Unlike projective dynamics with a few local/global passes, the step converges
+to the implicit Euler solution, so a static shape (a cantilever's droop, a
+curl held against gravity) is the true equilibrium of the springs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import splu
+
+from burnsim.forces import scatter, spring_forces
+
+#: A vertex this close above the ground plane [m] rests on it (round-off of the
+#: ground projection, which puts it exactly there).
+GROUND_TOLERANCE = 1e-9
+
+
+def spring_blocks(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray,
+                  stiffness: np.ndarray) -> np.ndarray:
+    """The springs' stiffness blocks ``K_s`` (S, 3, 3) [N/m] at positions ``x`` (V, 3)."""
+    delta = x[springs[:, 1]] - x[springs[:, 0]]
+    length = np.maximum(np.linalg.norm(delta, axis=1), 1e-300)
+    e = delta / length[:, None]
+    outer = e[:, :, None] * e[:, None, :]
+    transverse = np.maximum(0.0, 1.0 - rest_length / length)[:, None, None]
+    return stiffness[:, None, None] * (outer + transverse * (np.eye(3)[None] - outer))
+
+
+def apply_stiffness(blocks: np.ndarray, springs: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``K p`` (V, 3) for a displacement-like field ``p`` (V, 3)."""
+    pull = np.einsum("sij,sj->si", blocks, p[springs[:, 0]] - p[springs[:, 1]])
+    ends = np.concatenate([springs[:, 0], springs[:, 1]])
+    return scatter(ends, np.concatenate([pull, -pull]), len(p))
+
+
+def assemble(blocks: np.ndarray, springs: np.ndarray, diagonal: np.ndarray,
+             h: float) -> sparse.csc_matrix:
+    """``M + h C + h^2 K`` as a sparse (3V, 3V) matrix; ``diagonal`` (V,) is ``m + h c``."""
+    count = len(diagonal)
+    axis = np.arange(3)
+    rows, cols, values = [], [], []
+    for r, c, sign in ((0, 0, 1.0), (1, 1, 1.0), (0, 1, -1.0), (1, 0, -1.0)):
+        row = 3 * springs[:, r, None, None] + axis[None, :, None]
+        col = 3 * springs[:, c, None, None] + axis[None, None, :]
+        rows.append(np.broadcast_to(row, blocks.shape).ravel())
+        cols.append(np.broadcast_to(col, blocks.shape).ravel())
+        values.append(sign * h * h * blocks.ravel())
+    stiffness = sparse.coo_matrix((np.concatenate(values),
+                                   (np.concatenate(rows), np.concatenate(cols))),
+                                  shape=(3 * count, 3 * count))
+    return (stiffness + sparse.diags(np.repeat(diagonal, 3))).tocsc()
+
+
+@dataclass
+class SolveReport:
+    """What the last implicit step did: CG iterations, relative residual, refactorised."""
+
+    iterations: int = 0
+    residual: float = 0.0
+    refactored: bool = False
+
+
+class ImplicitSolver:
+    """Backward Euler steps with a cached LU preconditioner (see the module docstring).
+
+    The factor is of the system over the DOFs that were active (free, not held
+    by the ground) when it was taken; DOFs that became active since are
+    preconditioned by their diagonal.
+    """
+
+    def __init__(self, tolerance: float, max_iterations: int, refactor_after: int):
+        self.tolerance = tolerance
+        self.max_iterations = max_iterations
+        self.refactor_after = refactor_after
+        self.lu = None
+        self.factored_h: float | None = None
+        self.position_in_factor: np.ndarray | None = None
+        self.stale = True
+        self.factorisations = 0
+        self.report = SolveReport()
+
+    def _factor(self, system_of, active: np.ndarray, h: float) -> None:
+        system = system_of()
+        self.lu = splu(system[active][:, active].tocsc())
+        self.factored_h = h
+        self.position_in_factor = np.full(system.shape[0], -1)
+        self.position_in_factor[active] = np.arange(len(active))
+        self.stale = False
+        self.factorisations += 1
+
+    def step(self, x: np.ndarray, v: np.ndarray, external: np.ndarray, dyn, h: float) -> None:
+        """One backward Euler step of ``h`` [s] in place (position constraints are the
+        caller's; resting contact with ``dyn.ground`` is solved here)."""
+        free = dyn.inverse_mass > 0
+        free_dofs = np.flatnonzero(np.repeat(free, 3))
+        resting = np.zeros(len(x), bool)
+        if dyn.ground is not None:
+            resting = free & (x[:, 2] <= dyn.ground + GROUND_TOLERANCE)
+            v[resting, 2] = np.maximum(v[resting, 2], 0.0)
+        blocks = spring_blocks(x, dyn.springs, dyn.rest_length, dyn.stiffness)
+        diagonal = dyn.mass + h * dyn.damping
+        force = external + spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
+        rhs = (h * (force - h * apply_stiffness(blocks, dyn.springs, v))).ravel()
+
+        def apply(p: np.ndarray) -> np.ndarray:
+            field = p.reshape(-1, 3)
+            out = diagonal[:, None] * field + h * h * apply_stiffness(blocks, dyn.springs, field)
+            return out.ravel()
+
+        def system_of():
+            return assemble(blocks, dyn.springs, diagonal, h)
+
+        # CG stops at tolerance x the step's impulse scale: the right-hand side, or the
+        # outer forces' impulse where the sheet rests in balance and the right side is ~0.
+        scale = max(float(np.linalg.norm(rhs[free_dofs])),
+                    h * float(np.linalg.norm(external[free])))
+        held = np.flatnonzero(resting) * 3 + 2
+        refactored = False
+        for _ in range(2):  # solve; release the vertices the table would pull down; again
+            active = np.setdiff1d(free_dofs, held, assume_unique=True)
+            if self.stale or self.factored_h != h:
+                self._factor(system_of, active, h)
+                refactored = True
+            change, iterations, residual = self._solve(apply, rhs, active, diagonal, scale)
+            if held.size == 0:
+                break
+            pull = apply(change)[held] - rhs[held]  # the table's impulse on the held DOFs
+            if (pull >= 0.0).all():
+                break
+            held = held[pull >= 0.0]
+        # An old factor that no longer preconditions well is rebuilt for the next step.
+        self.stale = iterations > self.refactor_after
+        self.report = SolveReport(iterations, residual, refactored)
+        v += change.reshape(-1, 3)
+        x += h * v
+
+    def _solve(self, apply, rhs: np.ndarray, active: np.ndarray, diagonal: np.ndarray,
+               scale: float) -> tuple[np.ndarray, int, float]:
+        """CG over the ``active`` DOFs (the others do not change)."""
+        size = len(rhs)
+        position = self.position_in_factor[active]
+        known = position >= 0
+        local = 1.0 / np.repeat(diagonal, 3)[active]
+
+        def matvec(p_active: np.ndarray) -> np.ndarray:
+            p = np.zeros(size)
+            p[active] = p_active
+            return apply(p)[active]
+
+        def precondition(r_active: np.ndarray) -> np.ndarray:
+            r = np.zeros(self.lu.shape[0])
+            r[position[known]] = r_active[known]
+            z = r_active * local
+            z[known] = self.lu.solve(r)[position[known]]
+            return z
+
+        solution, iterations, residual = conjugate_gradient(
+            matvec, precondition, rhs[active], self.tolerance, self.max_iterations, scale)
+        change = np.zeros(size)
+        change[active] = solution
+        return change, iterations, residual
+
+
+def conjugate_gradient(matvec, precondition, b: np.ndarray, tolerance: float,
+                       max_iterations: int,
+                       scale: float | None = None) -> tuple[np.ndarray, int, float]:
+    """Preconditioned CG from zero until ``|r| <= tolerance * scale`` (default ``|b|``):
+    ``(solution, iterations, residual / scale)``."""
+    norm_b = float(np.linalg.norm(b)) if scale is None else scale
+    solution = np.zeros_like(b)
+    if norm_b == 0.0 or float(np.linalg.norm(b)) <= tolerance * norm_b:
+        return solution, 0, 0.0
+    residual = b.copy()
+    z = precondition(residual)
+    direction = z.copy()
+    rz = float(residual @ z)
+    relative = 1.0
+    for iteration in range(1, max_iterations + 1):
+        a_direction = matvec(direction)
+        step = rz / float(direction @ a_direction)
+        solution += step * direction
+        residual -= step * a_direction
+        relative = float(np.linalg.norm(residual)) / norm_b
+        if relative <= tolerance:
+            return solution, iteration, relative
+        z = precondition(residual)
+        rz_next = float(residual @ z)
+        direction = z + (rz_next / rz) * direction
+        rz = rz_next
+    return solution, max_iterations, relative

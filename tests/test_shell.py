@@ -1,0 +1,132 @@
+"""The lattice as a shell: bending stiffness (cantilever), and the curl of a uniformly heated
+strip, which must not depend on dt or the lattice size, and must stay when the heat stops."""
+
+import numpy as np
+import pytest
+
+from burnsim import deformation, sheet
+from burnsim.lattice import bending_stiffness
+from burnsim.scenes import lattice_config, lattice_scene, run_lattice
+
+SIDE, THICKNESS, AREAL_MASS = 0.3, 0.02, 0.08  # m, m, kg/m^2 (80 g/m^2 paper)
+
+
+def tip_droop(k: float, n: int = 16) -> float:
+    mass = AREAL_MASS * SIDE**2
+    config = lattice_config(mass=mass, damping=5 * mass, k=(k, k, k), n=n, scheme="implicit",
+                            gravity=(0, 0, -9.81), pins=["left"], thickness=THICKNESS)
+    x, v, dyn, _ = run_lattice(config, 3.0)
+    assert 0.5 * np.sum(dyn.mass * np.sum(v**2, axis=1)) < 1e-12  # at rest: a static droop
+    mid = x.reshape(2, n + 1, n + 1, 3).mean(axis=0)
+    return -float(mid[:, -1, 2].mean())
+
+
+def test_cantilever_droops_as_the_bending_stiffness_says():
+    """Clamped along one edge under its weight: tip droop ``q l^4 / (8 B)`` (small droop)."""
+    droops = {}
+    for k in (50.0, 500.0):
+        expected = AREAL_MASS * 9.81 * SIDE**4 / (8 * bending_stiffness(k, k, k, THICKNESS))
+        droops[k] = tip_droop(k)
+        assert droops[k] == pytest.approx(expected, rel=0.2)
+    assert droops[500.0] <= 0.5 * droops[50.0]  # ten times stiffer: at most half the droop
+
+
+def test_rest_lengths_follow_the_curvature():
+    model, state, _ = lattice_scene(lattice_config(n=4, thickness=THICKNESS))
+    lattice = model.lattice
+    curvature = np.zeros((lattice.couples, 2))
+    curvature[:, 0] = 5.0  # bent in the x-z plane, toward the top face
+    rest = deformation.rest_lengths(curvature, lattice.spring_couples, lattice.spring_planar,
+                                    lattice.spring_rise, lattice.spring_height,
+                                    lattice.spring_direction2)
+    delta = lattice.rest[lattice.springs[:, 1]] - lattice.rest[lattice.springs[:, 0]]
+    along_x = (np.abs(delta[:, 1]) < 1e-12) & (np.abs(delta[:, 2]) < 1e-12)
+    along_y = (np.abs(delta[:, 0]) < 1e-12) & (np.abs(delta[:, 2]) < 1e-12)
+    top = lattice.spring_height > 0
+    bottom = lattice.spring_height < 0
+    shrink = np.exp(-5.0 * THICKNESS / 2)
+    np.testing.assert_allclose(rest[along_x & top], lattice.rest_length[along_x & top] * shrink)
+    np.testing.assert_allclose(rest[along_x & bottom],
+                               lattice.rest_length[along_x & bottom] / shrink)
+    np.testing.assert_allclose(rest[along_y], lattice.rest_length[along_y])  # no bend in y
+    across = lattice.spring_height == 0  # between the faces: kept to first order
+    np.testing.assert_allclose(rest[across], lattice.rest_length[across], rtol=1e-12)
+
+
+def circle_curvature(points: np.ndarray) -> float:
+    """Curvature [1/m] of the least-squares circle through (K, 2) points."""
+    design = np.c_[points, np.ones(len(points))]
+    d, e, f = np.linalg.lstsq(design, -(points**2).sum(axis=1), rcond=None)[0]
+    return 1.0 / np.sqrt(d * d / 4 + e * e / 4 - f)
+
+
+def heated_strip(n: int, dt: float, alpha: float = 0.05, heat_rate: float = 1.0,
+                 heating: float = 1.0, holding: float = 1.0):
+    """A free sheet whose top face receives ``heat_rate`` per second more than its bottom
+    for ``heating`` seconds, then nothing for ``holding`` seconds (no gravity, no fire).
+    Returns the curvature of every row of couples (x-z plane) and of every column."""
+    mass = AREAL_MASS * SIDE**2
+    config = lattice_config(mass=mass, damping=5 * mass, k=(50, 50, 50), n=n, dt=dt,
+                            scheme="implicit", thickness=THICKNESS, alpha=alpha)
+    model, state, _ = lattice_scene(config)
+    lattice, ls = model.lattice, state.lattice
+    heated = int(round(heating / dt))
+    for k in range(heated + int(round(holding / dt))):
+        ls.heat = np.zeros(len(ls.positions))
+        if k < heated:
+            ls.heat[lattice.couples:] = heat_rate * dt
+        sheet.step_ours(lattice, ls, k * dt, dt)
+    mid = ls.positions.reshape(2, n + 1, n + 1, 3).mean(axis=0)
+    rows = np.array([circle_curvature(mid[j][:, [0, 2]]) for j in range(n + 1)])
+    return rows, mid
+
+
+@pytest.mark.parametrize("dt", [1 / 15, 1 / 30, 1 / 60])
+def test_uniform_heat_difference_gives_uniform_curvature_at_any_dt(dt):
+    rows, mid = heated_strip(8, dt)
+    expected = 0.05 * 1.0 * 1.0 / THICKNESS  # alpha dT / t, with dT the heat received
+    assert rows == pytest.approx(expected, rel=0.05)
+    assert rows.std() < 0.01 * expected  # uniform
+    assert (mid[:, [0, -1], 2] > mid[:, [4], 2]).all()  # the edges rise toward the hot top
+    # No bend across: each column of couples stays straight (to 1% of the bend along).
+    assert np.ptp(mid[:, :, 2], axis=0).max() < 0.01 * np.ptp(mid[:, :, 2])
+
+
+@pytest.mark.parametrize("n", [16, 32])
+def test_curvature_does_not_depend_on_the_lattice(n):
+    coarse, _ = heated_strip(8, 1 / 30)
+    fine, _ = heated_strip(n, 1 / 30)
+    assert fine.mean() == pytest.approx(coarse.mean(), rel=0.1)
+
+
+def test_curvature_is_proportional_to_alpha_and_stays_when_the_heat_stops():
+    full, _ = heated_strip(8, 1 / 30, alpha=0.05, holding=0.5)
+    quarter, _ = heated_strip(8, 1 / 30, alpha=0.0125, holding=0.5)
+    held, _ = heated_strip(8, 1 / 30, alpha=0.05, holding=3.0)
+    assert quarter.mean() == pytest.approx(0.25 * full.mean(), rel=0.02)
+    assert held.mean() == pytest.approx(full.mean(), rel=0.01)  # the curl is shape: it stays
+
+
+@pytest.mark.parametrize("dt", [1 / 15, 1 / 60])
+def test_heated_sheet_on_a_table_lifts_its_edges_the_same_at_any_dt(dt):
+    """Curvature kappa over a sheet resting on its middle line lifts the edges by about
+    kappa L^2 / 8, whatever the step (contact is part of the implicit solve)."""
+    def lift(step):
+        mass = 0.05 * SIDE**2  # 50 g/m^2
+        config = lattice_config(mass=mass, damping=3.8 * mass, k=(50, 50, 50), n=8, dt=step,
+                                scheme="implicit", thickness=THICKNESS, alpha=0.01,
+                                gravity=(0, 0, -9.81))
+        config.environment.ground = -THICKNESS / 2
+        model, state, _ = lattice_scene(config)
+        lattice, ls = model.lattice, state.lattice
+        for k in range(int(round(3.0 / step))):
+            ls.heat = np.zeros(len(ls.positions))
+            if k * step < 2.0:
+                ls.heat[lattice.couples:] = step
+            sheet.step_ours(lattice, ls, k * step, step)
+        return ls.positions[:, 2].max() - THICKNESS / 2
+
+    curvature = 0.01 * 2.0 / THICKNESS
+    reference = lift(1 / 30)
+    assert reference == pytest.approx(curvature * SIDE**2 / 8, rel=0.1)
+    assert lift(dt) == pytest.approx(reference, rel=0.02)
