@@ -4,9 +4,10 @@ A source becomes active when the simulation time reaches its start; it then
 gives the front exact start times near itself (see
 :meth:`burnsim.spread.Front.add_seeds`): ``start + d / V`` with ``d`` the
 straight 3D distance from the cell centre to the nearest point of the source
-on the current sheet, for cells within ``radius`` cells of it. With
-``radius = 0`` (the paper's rules) only the cells the source touches start,
-at ``start``.
+on the current sheet, for cells within ``radius`` cells of it and the cells it
+touches. With ``radius = 0`` (the paper's rules) only the cells the source
+touches start, at ``start``: the cell that holds a point, or for a point on an
+edge or a corner every cell that shares it.
 """
 
 from __future__ import annotations
@@ -90,37 +91,63 @@ def surface_point(centres: np.ndarray, spacing: float, points: np.ndarray) -> np
             + wy * ((1 - wx) * centres[iy + 1, ix] + wx * centres[iy + 1, ix + 1]))
 
 
+def touched_cells(grid: Grid, segment: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(rows, cols)`` of the cells whose closed square the point or segment ``(2, 2)``
+    [m] touches: a point on an edge or a corner touches every cell that shares it."""
+    h = grid.spacing
+    a, b = segment
+    count = int(np.ceil(np.linalg.norm(b - a) / (0.25 * h))) + 1
+    samples = a + np.linspace(0.0, 1.0, count)[:, None] * (b - a)
+    nudge = 1e-9 * h
+    found = []
+    for dx in (-nudge, nudge):
+        for dy in (-nudge, nudge):
+            cols = np.floor((samples[:, 0] + dx) / h).astype(int)
+            rows = np.floor((samples[:, 1] + dy) / h).astype(int)
+            inside = (cols >= 0) & (cols < grid.cols) & (rows >= 0) & (rows < grid.rows)
+            found.append(rows[inside] * grid.cols + cols[inside])
+    flat = np.unique(np.concatenate(found))
+    return np.divmod(flat, grid.cols)
+
+
 def segment_seeds(grid: Grid, centres: np.ndarray, slowness: np.ndarray,
                   segment: np.ndarray, start: float,
                   radius: float) -> tuple[np.ndarray, np.ndarray]:
     """Start cells and times of a point or segment ``(2, 2)`` [m] (see the module doc).
 
-    The cells are those whose rest centre lies within ``max(radius, 0.5)``
-    cells of the segment; each is timed by the 3D distance to the segment's
-    nearest point (nearest in sheet coordinates) on the current sheet.
-    Returns padded indices and times [s].
+    The cells are those the segment touches (:func:`touched_cells`) and those whose
+    rest centre lies within ``radius`` cells of it; each is timed by the 3D
+    distance to the segment's nearest point (nearest in sheet coordinates) on the
+    current sheet. Returns padded indices and times [s].
     """
     h = grid.spacing
-    reach = max(radius, 0.5) * h
+    reach = radius * h
     low = np.floor((segment.min(axis=0) - reach) / h).astype(int)
     high = np.ceil((segment.max(axis=0) + reach) / h).astype(int)
     cols = np.arange(max(low[0], 0), min(high[0] + 1, grid.cols))
     rows = np.arange(max(low[1], 0), min(high[1] + 1, grid.rows))
     rr, cc = np.meshgrid(rows, cols, indexing="ij")
-    rest = np.stack([(cc.ravel() + 0.5) * h, (rr.ravel() + 0.5) * h], axis=-1)
     a, b = segment
     span = b - a
     length2 = float(span @ span)
-    along = np.clip((rest - a) @ span / length2, 0.0, 1.0) if length2 > 0 else 0.0
-    nearest = a + np.outer(np.broadcast_to(along, rest.shape[:1]), span)
-    keep = np.linalg.norm(rest - nearest, axis=-1) <= reach + 1e-12 * h
-    rows_k, cols_k = rr.ravel()[keep], cc.ravel()[keep]
+
+    def nearest_point(rest: np.ndarray) -> np.ndarray:
+        along = np.clip((rest - a) @ span / length2, 0.0, 1.0) if length2 > 0 else 0.0
+        return a + np.outer(np.broadcast_to(along, rest.shape[:1]), span)
+
+    rest = np.stack([(cc.ravel() + 0.5) * h, (rr.ravel() + 0.5) * h], axis=-1)
+    near = np.linalg.norm(rest - nearest_point(rest), axis=-1) <= reach + 1e-12 * h
+    touched_rows, touched_cols = touched_cells(grid, segment)
+    flat = np.union1d(rr.ravel()[near] * grid.cols + cc.ravel()[near],
+                      touched_rows * grid.cols + touched_cols)
+    rows_k, cols_k = np.divmod(flat, grid.cols)
     index = grid.to_padded_index(rows_k, cols_k)
     if radius <= 0.0:
         return index, np.full(index.size, float(start))
+    rest_k = np.stack([(cols_k + 0.5) * h, (rows_k + 0.5) * h], axis=-1)
     centres_2d = grid.unpad(centres)
     gap = np.linalg.norm(centres_2d[rows_k, cols_k]
-                         - surface_point(centres_2d, h, nearest[keep]), axis=-1)
+                         - surface_point(centres_2d, h, nearest_point(rest_k)), axis=-1)
     with np.errstate(invalid="ignore"):
         times = start + np.where(gap > 0.0, gap * slowness[index], 0.0)
     return index, times

@@ -269,3 +269,25 @@ def test_a_front_that_resumes_never_sets_a_time_in_the_past(method):
     burnt = np.isfinite(burnt_at)
     assert np.isfinite(seen[burnt]).all()
     assert (burnt_at[burnt] - arrival[burnt] >= 1.0 - 1e-9).all()
+
+
+@pytest.mark.parametrize("method", ["eikonal", "moore", "von_neumann"])
+def test_spread_circle_burns_with_every_method(method, small_config):
+    config = small_config("spread-circle", cells=32, steps=60,
+                          extra=[f'spread.method="{method}"'])
+    result = simulate(config)
+    ignited = result.metrics["ignited_fraction"]
+    assert ignited[-1] > 0.005 and ignited[-1] > 2 * ignited[10]  # it caught and spreads
+
+
+@pytest.mark.parametrize(("x", "y", "cells"), [(0.5, 0.5, 4), (0.5, 0.51, 2), (0.51, 0.53, 1)])
+def test_a_point_seeds_the_cells_that_share_it(x, y, cells):
+    from burnsim.grid import Grid
+    from burnsim.ignition import touched_cells
+
+    grid = Grid(50, 50, 0.02)  # a corner at (0.5, 0.5), an edge through x = 0.5
+    rows, cols = touched_cells(grid, np.array([[x, y], [x, y]]))
+    assert len(rows) == cells
+    for r, c in zip(rows, cols, strict=True):  # each touched square holds the point
+        assert c * 0.02 - 1e-12 <= x <= (c + 1) * 0.02 + 1e-12
+        assert r * 0.02 - 1e-12 <= y <= (r + 1) * 0.02 + 1e-12
