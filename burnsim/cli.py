@@ -246,7 +246,7 @@ def bench_integrators(
         raise fail(f"--scale = {scale}: allowed range is (0, 1e6]")
     rows = []
     for n in (16, 32):
-        for scheme in ("explicit", "symplectic", "projective"):
+        for scheme in ("explicit", "symplectic", "implicit", "projective"):
             dt = 1 / 30
             if scheme == "explicit":
                 dt = bench.largest_stable_dt("fig8-paper", scale, "explicit", None, 1 / 30)
@@ -255,7 +255,8 @@ def bench_integrators(
     typer.echo(f"ms per step, Table 1 paper set, springs x{scale:g}, hanging from its top edge")
     typer.echo(bench.format_table(["lattice", "scheme", "dt [s]", "substeps", "ms/step"], rows))
     schemes = [("explicit", "explicit", None), ("symplectic, 1 substep", "symplectic", 1),
-               ("symplectic, auto", "symplectic", None), ("projective", "projective", None)]
+               ("symplectic, auto", "symplectic", None), ("implicit", "implicit", None),
+               ("projective", "projective", None)]
     rows = []
     for table in TABLE_1:
         for factor in (1.0, scale):

@@ -67,6 +67,17 @@ def wind_force(x: np.ndarray, v: np.ndarray, area: np.ndarray, wind: np.ndarray,
     return (drag * area * relative * np.abs(relative))[:, None] * normal
 
 
+def wind_drag_blocks(x: np.ndarray, v: np.ndarray, area: np.ndarray, wind: np.ndarray,
+                     drag: float) -> np.ndarray:
+    """``-dF/dv`` (V, 3, 3) [kg/s] of :func:`wind_force`: ``2 drag A |(w - v).n| n n^T``,
+    the drag the relative wind puts on a moving vertex (an implicit scheme takes it
+    into its step; explicitly, a light sheet in a strong wind overshoots)."""
+    normal = vertex_normals(x)
+    relative = np.abs(np.sum((wind[None, :] - v) * normal, axis=1))
+    return (2.0 * drag * area * relative)[:, None, None] * (normal[:, :, None]
+                                                            * normal[:, None, :])
+
+
 def damping_force(v: np.ndarray, damping: np.ndarray) -> np.ndarray:
     """Eq. (12): ``-C v`` with ``damping`` (V,) [kg/s]."""
     return -damping[:, None] * v

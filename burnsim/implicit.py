@@ -2,10 +2,11 @@
 
 One step of ``h`` solves, for the velocity change ``dv`` of the free vertices,
 
-    (M + h C + h^2 K) dv = h (f(x) - h K v)
+    (M + h C + h D + h^2 K) dv = h (f(x) - h K v)
 
-with ``M`` the masses, ``C`` the damping of eq. (12), ``f`` every force at the
-start of the step and ``K = -df/dx`` the springs' stiffness matrix, then sets
+with ``M`` the masses, ``C`` the damping of eq. (12), ``D = -df/dv`` of the
+outer forces (the wind's drag), ``f`` every force at the start of the step and
+``K = -df/dx`` the springs' stiffness matrix, then sets
 ``v += dv``, ``x += h v``. Per spring, with ``e`` the unit direction, ``l`` its
 length and ``l0`` its rest length, the 3 x 3 block is
 
@@ -66,11 +67,19 @@ def apply_stiffness(blocks: np.ndarray, springs: np.ndarray, p: np.ndarray) -> n
 
 
 def assemble(blocks: np.ndarray, springs: np.ndarray, diagonal: np.ndarray,
-             h: float) -> sparse.csc_matrix:
-    """``M + h C + h^2 K`` as a sparse (3V, 3V) matrix; ``diagonal`` (V,) is ``m + h c``."""
+             h: float, drag: np.ndarray | None = None) -> sparse.csc_matrix:
+    """``M + h C + h D + h^2 K`` as a sparse (3V, 3V) matrix; ``diagonal`` (V,) is
+    ``m + h c``, ``drag`` (V, 3, 3) the blocks of ``D`` or None."""
     count = len(diagonal)
     axis = np.arange(3)
     rows, cols, values = [], [], []
+    if drag is not None:
+        vertex = np.arange(count)
+        rows.append(np.broadcast_to(3 * vertex[:, None, None] + axis[None, :, None],
+                                    drag.shape).ravel())
+        cols.append(np.broadcast_to(3 * vertex[:, None, None] + axis[None, None, :],
+                                    drag.shape).ravel())
+        values.append(h * drag.ravel())
     for r, c, sign in ((0, 0, 1.0), (1, 1, 1.0), (0, 1, -1.0), (1, 0, -1.0)):
         row = 3 * springs[:, r, None, None] + axis[None, :, None]
         col = 3 * springs[:, c, None, None] + axis[None, None, :]
@@ -134,13 +143,17 @@ class ImplicitSolver:
         force = external + spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
         rhs = (h * (force - h * apply_stiffness(blocks, dyn.springs, v))).ravel()
 
+        drag = dyn.drag_blocks
+
         def apply(p: np.ndarray) -> np.ndarray:
             field = p.reshape(-1, 3)
             out = diagonal[:, None] * field + h * h * apply_stiffness(blocks, dyn.springs, field)
+            if drag is not None:
+                out += h * np.einsum("vij,vj->vi", drag, field)
             return out.ravel()
 
         def system_of():
-            return assemble(blocks, dyn.springs, diagonal, h)
+            return assemble(blocks, dyn.springs, diagonal, h, drag)
 
         # CG stops at tolerance x the step's impulse scale: the right-hand side, or the
         # outer forces' impulse where the sheet rests in balance and the right side is ~0.

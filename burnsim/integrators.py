@@ -50,6 +50,8 @@ class Dynamics:
         stretch_limit: Provot's largest strain, or None.
         live_springs: (S,) bool, springs that still have material (the stretch limit
             holds them only; burnt springs are gone, not constraints).
+        drag_blocks: (V, 3, 3) [kg/s] ``-dF/dv`` of the outer forces (the wind's drag),
+            taken into the step by the implicit scheme; None if there is none.
     """
 
     mass: np.ndarray
@@ -61,6 +63,7 @@ class Dynamics:
     ground: float | None = None
     stretch_limit: float | None = None
     live_springs: np.ndarray | None = None
+    drag_blocks: np.ndarray | None = None
 
 
 def stiffness_per_vertex(dyn: Dynamics) -> np.ndarray:

@@ -6,6 +6,7 @@ import numpy as np
 
 from burnsim.config import Experiment
 from burnsim.experiments import validate
+from burnsim.implicit import ImplicitSolver
 from burnsim.integrators import (
     Dynamics,
     ProjectiveSolver,
@@ -72,8 +73,11 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
     physics = lattice.physics
     gravity = dyn.mass[:, None] * physics.gravity[None, :]
     scheme = scheme or physics.scheme
-    solver = ls.solver if scheme == physics.scheme else (
-        ProjectiveSolver(lattice.springs, len(x)) if scheme == "projective" else None)
+    solver = ls.solver
+    if scheme != physics.scheme:
+        solver = (ProjectiveSolver(lattice.springs, len(x)) if scheme == "projective" else
+                  ImplicitSolver(physics.tolerance, physics.max_iterations,
+                                 physics.refactor_after))
     substeps = physics.substeps or auto_substeps(dyn, config.dt, physics.max_substeps)
 
     def total():

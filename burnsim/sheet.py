@@ -71,17 +71,20 @@ def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[Lattic
                                                dt, count)
 
 
-def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float) -> np.ndarray:
-    """Gravity, buoyancy and wind (eq. 11 without damping, which the integrators treat)."""
+def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float,
+                 dt: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """Gravity, buoyancy and wind (eq. 11 without damping, which the integrators treat)
+    (V, 3) [N], and the wind's drag ``-dF/dv`` (V, 3, 3) [kg/s] (None without wind)."""
     physics = lattice.physics
     total = forces.gravity_force(ls.mass, physics.gravity)
     if physics.buoyancy > 0:
         total += forces.buoyancy_force(ls.heat / dt, physics.buoyancy, physics.gravity)
-    if physics.wind is not None:
-        gust = 1.0 + physics.gust_amplitude * math.sin(2 * math.pi * time / physics.gust_period)
-        total += forces.wind_force(ls.positions, ls.velocities, lattice.vertex_area,
-                                   physics.wind * gust, physics.drag)
-    return total
+    if physics.wind is None:
+        return total, None
+    gust = 1.0 + physics.gust_amplitude * math.sin(2 * math.pi * time / physics.gust_period)
+    args = (ls.positions, ls.velocities, lattice.vertex_area, physics.wind * gust, physics.drag)
+    total += forces.wind_force(*args)
+    return total, forces.wind_drag_blocks(*args)
 
 
 def rotations(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, np.ndarray]:
@@ -159,10 +162,13 @@ def dynamics(lattice: LatticeModel, ls: LatticeState) -> Dynamics:
                     live_springs=ls.spring_weight >= LIVE_SPRING)
 
 
-def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt: float) -> None:
-    """Advance positions and velocities by ``dt`` with the configured scheme."""
+def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt: float,
+              drag: np.ndarray | None = None) -> None:
+    """Advance positions and velocities by ``dt`` with the configured scheme; ``drag``
+    (V, 3, 3) [kg/s], the outer forces' ``-dF/dv``, is taken implicitly by ``implicit``."""
     physics = lattice.physics
     dyn = dynamics(lattice, ls)
+    dyn.drag_blocks = drag
     if physics.scheme == "explicit":
         explicit_step(ls.positions, ls.velocities, external, dyn, dt)
     elif physics.scheme == "projective":
@@ -190,9 +196,9 @@ def embed_sheet(model: Model, state: State) -> None:
 def step_ours(lattice: LatticeModel, ls: LatticeState, time: float, dt: float) -> None:
     """Ours: curl into the rest shape, forces, material loss, integration."""
     curl_rest_shape(lattice, ls)
-    external = outer_forces(lattice, ls, time, dt)
+    external, drag = outer_forces(lattice, ls, time, dt)
     lose_material(lattice, ls, dt)
-    integrate(lattice, ls, external, dt)
+    integrate(lattice, ls, external, dt, drag)
 
 
 def step_melek(model: Model, ls: LatticeState, dt: float) -> None:

@@ -96,9 +96,9 @@ def blueprint() -> rrb.Blueprint:
                     f"/metrics/{name}" for name in ("burnt_fraction", "burning_fraction",
                                                     "ignited_fraction")]),
                 rrb.TimeSeriesView(name="sheet", origin="/metrics", contents=[
-                    f"/metrics/{name}" for name in ("strain_max", "strain_p95",
-                                                    "overstretched", "max_out_of_plane",
-                                                    "mean_height")]),
+                    f"/metrics/{name}" for name in ("lift", "mean_height",
+                                                    "sheet_strain_p95", "strain_p95",
+                                                    "sheet_overstretched")]),
             ),
             column_shares=[1, 2, 1],
         ),
