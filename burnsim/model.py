@@ -87,7 +87,7 @@ def build_model(config: Experiment, rng: np.random.Generator) -> Model:
         dt=config.dt,
         steps=config.total_steps,
         kernel=spread.SpreadKernel.build(grid, config.spread.method, config.spread.order,
-                                         material.burn_duration),
+                                         material.burn_duration, rest_spacing=grid.spacing),
         start_radius=config.spread.start_radius if config.spread.method == "eikonal" else 0.0,
         base_speed=base,
         Cv=material.Cv,

@@ -164,6 +164,12 @@ class SpreadKernel:
         open_cells: (P,) bool — real cells (False on the border).
         burn_duration: how long a cell burns and can pass the fire on [s]; inf
             for the static solve.
+        rest_spacing: the cell size at rest [m]; an edge between neighbouring cell
+            centres is never taken shorter than at rest (a compressed lattice stands
+            for material buckled below its resolution: the path along the material is
+            no shorter, so a crumpled sheet burns no faster than a flat one, to within
+            the front solver's error).
+            0 for none.
     """
 
     method: str
@@ -172,10 +178,11 @@ class SpreadKernel:
     offsets: np.ndarray
     open_cells: np.ndarray
     burn_duration: float = np.inf
+    rest_spacing: float = 0.0
 
     @classmethod
     def build(cls, grid: Grid, method: str = "eikonal", order: int = 2,
-              burn_duration: float = np.inf) -> SpreadKernel:
+              burn_duration: float = np.inf, rest_spacing: float = 0.0) -> SpreadKernel:
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {method!r}")
         if order not in (1, 2):
@@ -184,7 +191,7 @@ class SpreadKernel:
             raise ValueError(f"burn_duration must be > 0, got {burn_duration!r}")
         neighbours = 8 if method == "moore" else 4
         return cls(method, order, grid.stride, grid.offsets(neighbours), grid.interior_mask(),
-                   float(burn_duration))
+                   float(burn_duration), float(rest_spacing))
 
     def update(self, arrival: np.ndarray, centres: np.ndarray, slowness: np.ndarray,
                index: np.ndarray, since: float = -np.inf) -> np.ndarray:
@@ -193,16 +200,23 @@ class SpreadKernel:
         with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
             if self.method == "eikonal":
                 return _eikonal(arrival, centres, slowness, index, self.stride, self.order,
-                                self.burn_duration, since)
+                                self.burn_duration, since, self.rest_spacing)
             return _graph(arrival, centres, slowness, index, self.offsets, self.burn_duration,
-                          since)
+                          since, self.rest_spacing * self.rest_steps)
+
+    @property
+    def rest_steps(self) -> np.ndarray:
+        """Length of each neighbour offset at rest, in cells (1, or sqrt 2 diagonally)."""
+        straight = np.isin(np.abs(self.offsets), (1, self.stride))
+        return np.where(straight, 1.0, np.sqrt(2.0))
 
 
-def _graph(arrival, centres, slowness, index, offsets, burn_duration, since):
+def _graph(arrival, centres, slowness, index, offsets, burn_duration, since, rest_length):
     """Paper's rule: ``min_n T_n + |x_c - x_n| (s_c + s_n) / 2`` over the neighbours
-    still burning then."""
+    still burning then (``|x_c - x_n|`` at least ``rest_length`` (K,) [m])."""
     nbr = index[:, None] + offsets[None, :]
-    length = np.linalg.norm(centres[index][:, None, :] - centres[nbr], axis=-1)
+    length = np.maximum(np.linalg.norm(centres[index][:, None, :] - centres[nbr], axis=-1),
+                        rest_length)
     travel = length * 0.5 * (slowness[index][:, None] + slowness[nbr])
     times = np.maximum(arrival[nbr] + travel, since)
     times = np.where(times <= arrival[nbr] + burn_duration, times, np.inf)
@@ -210,13 +224,17 @@ def _graph(arrival, centres, slowness, index, offsets, burn_duration, since):
     return best
 
 
-def _upwind(arrival, centres, index, offset, order):
-    """Upwind data along one axis: ``delta = a T - b``, the edge vector, and ``T1``."""
+def _upwind(arrival, centres, index, offset, order, rest_spacing):
+    """Upwind data along one axis: ``delta = a T - b``, the edge vector (no shorter than
+    ``rest_spacing``), and ``T1``."""
     t_minus, t_plus = arrival[index - offset], arrival[index + offset]
     backward = t_minus <= t_plus
     step = np.where(backward, -offset, offset)
     t1 = np.minimum(t_minus, t_plus)
     edge = centres[index] - centres[index + step]
+    if rest_spacing > 0:
+        length = np.sqrt(np.einsum("ij,ij->i", edge, edge))
+        edge = edge * np.maximum(1.0, rest_spacing / np.maximum(length, 1e-300))[:, None]
     if order == 1:
         return np.ones_like(t1), t1, edge, t1
     t2 = arrival[index + 2 * step]
@@ -226,12 +244,13 @@ def _upwind(arrival, centres, index, offset, order):
     return a, b, edge, t1
 
 
-def _eikonal(arrival, centres, slowness, index, stride, order, burn_duration, since):
+def _eikonal(arrival, centres, slowness, index, stride, order, burn_duration, since,
+             rest_spacing):
     """Upwind eikonal update on the surface (see the module docstring); a candidate
     (never before ``since``) later than its upwind neighbours' burn-out is dropped."""
     s = slowness[index]
-    au, bu, eu, tu = _upwind(arrival, centres, index, 1, order)
-    av, bv, ev, tv = _upwind(arrival, centres, index, stride, order)
+    au, bu, eu, tu = _upwind(arrival, centres, index, 1, order, rest_spacing)
+    av, bv, ev, tv = _upwind(arrival, centres, index, stride, order, rest_spacing)
     guu = np.einsum("ij,ij->i", eu, eu)
     gvv = np.einsum("ij,ij->i", ev, ev)
     guv = np.einsum("ij,ij->i", eu, ev)

@@ -115,3 +115,32 @@ def test_comparison_run_prints_the_table():
     assert out.exit_code == 0, out.output
     assert "final" in out.stdout and "melek" in out.stdout
     assert "corner share > 10%" in out.stdout
+
+
+def test_both_models_burn_the_same_sheet_to_a_similar_end_ours_no_faster_than_flat():
+    """Without the slope term (Cv = 0) only the sheets' geometry can change the fire: the
+    curled and the folded sheets burn alike, and ours is nowhere ahead of the flat sheet
+    beyond the front solver's error (a compressed edge is never taken shorter than at
+    rest; Melek's sheet, torn between its chains, is not a surface the solver can hold
+    to that)."""
+    def run(model, alpha=None):
+        sets = [f'lattice.model="{model}"', "sheet.material.Cv=0.0"]
+        if alpha is not None:
+            sets.append(f"lattice.alpha={alpha}")
+        config = load_experiment("melek-vs-ours", ["sheet.cells=48", "lattice.nx=8",
+                                                   "lattice.ny=8", *sets], steps=360)
+        result = simulate(config)
+        grid = result.model.grid
+        arrival = np.where(grid.unpad(result.state.front.ignited),
+                           grid.unpad(result.state.front.arrival), np.inf)
+        return arrival, result.metrics["ignited_fraction"][-1]
+
+    (flat, flat_end), (ours, ours_end), (_, theirs_end) = (
+        run("ours", alpha=0.0), run("ours"), run("melek"))
+    end = 360 / 30  # s
+    both = np.isfinite(ours) & np.isfinite(flat)
+    assert (ours[both] >= 0.99 * flat[both]).all()
+    only = np.isfinite(ours) & np.isinf(flat)  # reached just before the end
+    assert (ours[only] >= 0.99 * end).all()
+    assert ours_end == pytest.approx(theirs_end, rel=0.05)
+    assert ours_end > 0.9 * flat_end
