@@ -423,7 +423,15 @@ class Experiment(Strict):
 
     @property
     def total_steps(self) -> int:
-        """Steps the run takes: `steps`, or `duration / dt` rounded up."""
+        """Steps the run takes: `steps`, or `duration / dt` rounded up.
+
+        A quotient within a relative 1e-9 of a whole number counts as that number, so
+        a `dt` written to 13 digits (0.0333333333333) gives 1,200 steps for 40 s, not 1,201.
+        """
         if self.steps is not None:
             return self.steps
-        return max(1, math.ceil(self.duration / self.dt - 1e-9))
+        ratio = self.duration / self.dt
+        nearest = round(ratio)
+        if abs(ratio - nearest) <= 1e-9 * max(1.0, ratio):
+            return max(1, nearest)
+        return max(1, math.ceil(ratio))

@@ -43,6 +43,15 @@ def test_every_experiment_file_is_valid(name):
     assert config.total_steps >= 1
 
 
+@pytest.mark.parametrize(("duration", "dt", "steps"), [
+    (40.0, 0.0333333333333, 1200), (50.0, 0.0333333333333, 1500), (1.0, 0.3, 4),
+    (0.9, 0.3, 3), (1.0, 1 / 30, 30)])
+def test_a_duration_takes_duration_over_dt_steps_rounded_up(duration, dt, steps):
+    config = load_experiment("spread-circle", [f"duration={duration!r}", f"dt={dt!r}"])
+    assert config.total_steps == steps
+    assert config.total_steps * dt >= duration * (1 - 1e-9)  # it runs the whole duration
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_resolved_toml_round_trips(name):
     config = load_experiment(name)
