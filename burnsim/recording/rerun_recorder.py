@@ -121,9 +121,9 @@ class RerunRecorder(Recorder):
         self._metric_rows: list[tuple[int, float, dict[str, float]]] = []
 
     def open(self, run: RunInfo, model: Model) -> None:
-        # One chunk per logged row: chunk boundaries follow the data, never the clock, so the
-        # same run gives recordings that compare equal.
-        batching = rr.ChunkBatcherConfig(flush_num_rows=1, flush_num_bytes=2**40,
+        # Chunks are cut every 256 logged rows, never by the clock or by size: their
+        # boundaries follow the data, so the same run gives recordings that compare equal.
+        batching = rr.ChunkBatcherConfig(flush_num_rows=256, flush_num_bytes=2**40,
                                          flush_tick=3600.0)
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=f"{run.experiment}-"
                                     f"{run.config_hash}", batcher_config=batching)
