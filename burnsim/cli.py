@@ -7,6 +7,7 @@ output) prints one clear message to stderr and exits with status 2.
 from __future__ import annotations
 
 import json
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -34,6 +35,15 @@ app = typer.Typer(
 
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (a scheduler, ``timeout``, ``docker stop``): handled like Ctrl-C."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
 
 
 def fail(message: str) -> typer.Exit:
@@ -140,18 +150,25 @@ def run(
         recorder = RerunRecorder(target, config)
     total = config.total_steps
     bar, progress = _progress_bar(total) if sys.stderr.isatty() else (None, None)
+    previous = signal.signal(signal.SIGTERM, _terminate)
+
+    def saved(form: str) -> str:
+        return form.format(target) if recorder is not None and recorder.written else ""
+
     try:
         if bar is not None:
             bar.start()
         result = simulate(config, recorder=recorder, progress=progress)
+    except Terminated:
+        typer.echo(f"terminated{saved('; the recording so far is in {}')}", err=True)
+        raise typer.Exit(EXIT_TERMINATED) from None
     except KeyboardInterrupt:
-        saved = f"; the recording so far is in {target}" if target else ""
-        typer.echo(f"interrupted{saved}", err=True)
+        typer.echo(f"interrupted{saved('; the recording so far is in {}')}", err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
     except BurnsimError as exc:
-        saved = f" (the recording so far is in {target})" if target else ""
-        raise fail(f"{exc}{saved}") from None
+        raise fail(f"{exc}{saved(' (the recording so far is in {})')}") from None
     finally:
+        signal.signal(signal.SIGTERM, previous)
         if bar is not None:
             bar.stop()
     rate = result.steps / result.wall_time if result.wall_time > 0 else float("inf")

@@ -135,23 +135,59 @@ def test_inspect_refuses_missing_and_corrupt_files(tmp_path):
         assert needle in out.stderr and "Traceback" not in out.output
 
 
-def test_ctrl_c_leaves_a_readable_recording(tmp_path):
-    out = tmp_path / "interrupted.rrd"
+def start_long_run(out: Path) -> subprocess.Popen:
+    """A paper run far longer than the test, started once it has written 50 kB."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "burnsim.cli", "run", "paper", "--out", str(out),
+        [sys.executable, "-m", "burnsim.cli", "run", "paper", "--out", str(out), "--force",
          "--set", "sheet.cells=64", "--set", "duration=80000", "--set", "dt=0.05"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ, CI="1"))
     deadline = time.time() + 120
-    while (proc.poll() is None and time.time() < deadline
-           and not (out.exists() and out.stat().st_size > 50_000)):
+    while proc.poll() is None and time.time() < deadline:
+        partial = list(out.parent.glob(f".{out.name}.*.partial.rrd"))
+        if partial and partial[0].stat().st_size > 50_000:
+            break
         time.sleep(0.2)
-    proc.send_signal(signal.SIGINT)
+    return proc
+
+
+@pytest.mark.parametrize(("signum", "code", "word"), [(signal.SIGINT, 130, "interrupted"),
+                                                     (signal.SIGTERM, 143, "terminated")])
+def test_a_stopped_run_leaves_a_readable_recording(tmp_path, signum, code, word):
+    out = tmp_path / "stopped.rrd"
+    out.write_bytes(b"an older file")
+    proc = start_long_run(out)
+    assert out.read_bytes() == b"an older file"  # untouched while the run writes
+    proc.send_signal(signum)
     _, stderr = proc.communicate(timeout=120)
-    assert proc.returncode == 130, stderr
-    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert proc.returncode == code, stderr
+    assert word in stderr and "Traceback" not in stderr
+    assert f"the recording so far is in {out}" in stderr
     assert rerun_cli("rrd", "verify", str(out)).returncode == 0
     summary = read_summary(out)
     assert summary.frames > 1 and "burnt_fraction" in summary.final_metrics
+    assert not list(tmp_path.glob("*.partial.rrd"))  # nothing left beside it
+
+
+def test_two_runs_into_one_file_leave_a_whole_recording(tmp_path):
+    out = tmp_path / "shared.rrd"
+    command = [sys.executable, "-m", "burnsim.cli", "run", "spread-circle", "--out", str(out),
+               "--force", "--set", "sheet.cells=48"]
+    runs = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             env=dict(os.environ, CI="1")) for _ in range(2)]
+    assert [run.wait(timeout=120) for run in runs] == [0, 0]
+    assert rerun_cli("rrd", "verify", str(out)).returncode == 0
+    assert read_summary(out).frames > 1
+    assert not list(tmp_path.glob("*.partial.rrd"))
+
+
+def test_a_run_that_fails_before_writing_leaves_the_old_file(tmp_path):
+    out = tmp_path / "kept.rrd"
+    out.write_bytes(b"an older file")
+    result = CliRunner().invoke(app, ["run", "spread-circle", "--out", str(out), "--force",
+                                      "--set", "ignition.masks=[{path='missing.png'}]"])
+    assert result.exit_code == 2
+    assert "recording so far" not in result.stderr
+    assert out.read_bytes() == b"an older file"
 
 
 def test_mesh_loses_the_burnt_blocks(recorded):

@@ -30,7 +30,9 @@ the burnsim and rerun versions.
 
 from __future__ import annotations
 
+import itertools
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -106,11 +108,21 @@ def blueprint() -> rrb.Blueprint:
     )
 
 
+#: Numbers the partial files of the recorders of one process.
+_PARTIALS = itertools.count()
+
+
 class RerunRecorder(Recorder):
     """Writes a run to ``path`` (a ``.rrd`` file)."""
 
     def __init__(self, path: str | Path, config: Experiment):
         self.path = Path(path)
+        # Written beside the target and renamed onto it when the run ends, however it
+        # ends: an existing file is only ever replaced by a complete recording, and two
+        # runs never write into one file.
+        self.partial = self.path.with_name(
+            f".{self.path.name}.{os.getpid()}-{next(_PARTIALS)}.partial.rrd")
+        self.written = False
         self.options = config.recording
         self.stream: rr.RecordingStream | None = None
         self.mesh: DisplayMesh | None = None
@@ -130,8 +142,9 @@ class RerunRecorder(Recorder):
         stream.set_log_time_enabled(False)
         try:
             layout = comparison_blueprint() if len(sheets(model)) > 1 else blueprint()
-            stream.save(self.path, default_blueprint=layout)
+            stream.save(self.partial, default_blueprint=layout)
         except Exception as exc:  # rerun raises its own error types for unwritable paths
+            self.partial.unlink(missing_ok=True)
             raise BurnsimError(f"cannot write recording {self.path}: {exc}") from None
         stream.send_property(PROPERTIES, rr.AnyValues(
             experiment=run.experiment, config=run.config_json, config_hash=run.config_hash,
@@ -267,3 +280,5 @@ class RerunRecorder(Recorder):
         self.stream.flush()
         self.stream.disconnect()
         self.stream = None
+        os.replace(self.partial, self.path)
+        self.written = True
