@@ -315,6 +315,33 @@ def inspect(
     typer.echo(summary.format())
 
 
+EXIT_DIFFERENT = 1
+
+
+@app.command()
+def compare(
+    first: Annotated[Path, typer.Argument(help="a .rrd file written by burnsim run")],
+    second: Annotated[Path, typer.Argument(help="another one")],
+    metric: Annotated[list[str] | None, typer.Option(
+        help="compare only this metric (repeatable; default: every metric both hold)")] = None,
+    rtol: Annotated[float, typer.Option(
+        help="relative tolerance: agree where |a - b| <= rtol * max(|a|, |b|)")] = 1e-9,
+) -> None:
+    """Compare two recordings metric by metric: final values side by side, the largest
+    difference over the run and its step. Exit 0 when all agree, 1 when any differs."""
+    from burnsim.recording.compare import compare_recordings, format_comparison
+
+    if not (rtol >= 0.0 and rtol < float("inf")):
+        raise fail(f"--rtol {rtol}: must be a finite number >= 0")
+    try:
+        rows, only_a, only_b = compare_recordings(first, second, metric, rtol)
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    typer.echo(format_comparison(rows, only_a, only_b))
+    if only_a or only_b or not all(row.agree for row in rows):
+        raise typer.Exit(EXIT_DIFFERENT)
+
+
 def main() -> None:  # pragma: no cover - console entry point
     app()
 
