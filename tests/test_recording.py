@@ -231,3 +231,14 @@ def test_mesh_vertices_of_burnt_pieces_do_not_leave_the_sheet(tmp_path, small_co
     assert len(used) < len(positions)  # some of the sheet has burnt away
     low, high = positions[used].min(axis=0), positions[used].max(axis=0)
     assert ((positions >= low - 1e-6) & (positions <= high + 1e-6)).all()
+
+
+@pytest.mark.skipif(not Path("/proc/self").exists(), reason="needs /proc, where no file can go")
+def test_an_unwritable_output_is_one_line_and_no_rerun_warning(tmp_path):
+    done = subprocess.run(
+        [sys.executable, "-m", "burnsim.cli", "run", "spread-circle", "--out", "/proc/x.rrd",
+         "--force", "--set", "sheet.cells=16"],
+        capture_output=True, text=True, timeout=120, env=dict(os.environ, CI="1"))
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: cannot write recording /proc/x.rrd")

@@ -133,6 +133,11 @@ class RerunRecorder(Recorder):
         self._metric_rows: list[tuple[int, float, dict[str, float]]] = []
 
     def open(self, run: RunInfo, model: Model) -> None:
+        try:  # before Rerun sees the path, so an unwritable one is one clear error
+            self.partial.touch()
+        except OSError as exc:
+            raise BurnsimError(f"cannot write recording {self.path}: "
+                               f"{exc.strerror or exc}") from None
         # Chunks are cut every 256 logged rows, never by the clock or by size: their
         # boundaries follow the data, so the same run gives recordings that compare equal.
         batching = rr.ChunkBatcherConfig(flush_num_rows=256, flush_num_bytes=2**40,
