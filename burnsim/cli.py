@@ -33,6 +33,7 @@ app = typer.Typer(
     help="Simulate thin sheets burning and record every run to a Rerun .rrd file.",
 )
 
+EXIT_DIFFERENT = 1
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
@@ -313,9 +314,6 @@ def inspect(
     except BurnsimError as exc:
         raise fail(str(exc)) from None
     typer.echo(summary.format())
-
-
-EXIT_DIFFERENT = 1
 
 
 @app.command()

@@ -84,6 +84,15 @@ def chain_lattice(rest: np.ndarray, curvature: np.ndarray, spacing: tuple[float,
     return folded
 
 
+def source_point(source, spacing: float) -> np.ndarray:
+    """Where an ignition source (:class:`burnsim.ignition.Source`) lies: ``(x, y)`` [m],
+    the middle of a point or segment, or the centroid of a mask's cells (size ``spacing``)."""
+    if source.mask is None:
+        return source.segment.mean(axis=0)
+    rows, cols = np.nonzero(source.mask)
+    return (np.array([cols.mean(), rows.mean()]) + 0.5) * spacing
+
+
 def chain_origin(point: np.ndarray, nx: int, ny: int, side: float) -> tuple[int, int]:
     """The couple ``(j, i)`` nearest a sheet point ``(x, y)`` [m]: where the chains start."""
     i = int(np.clip(np.rint(point[0] / side * nx), 0, nx))

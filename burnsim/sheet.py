@@ -125,16 +125,14 @@ def curl_rest_shape(lattice: LatticeModel, ls: LatticeState) -> None:
 def melek_chain(model: Model, ls: LatticeState, dt: float) -> None:
     """The Melek baseline: the lattice rebuilt from rest by the chain of exact folds."""
     if not curl(model.lattice, ls):
+        ls.velocities[:] = 0.0  # a kinematic sheet that nothing turns stands still
         return
     lattice = model.lattice
     shape = lattice.grid_shape()
-    source = model.sources[0]
-    point = (source.segment.mean(axis=0) if source.mask is None else
-             (np.argwhere(source.mask).mean(axis=0)[::-1] + 0.5) * model.grid.spacing)
-    side = model.grid.cols * model.grid.spacing
+    origin = melek.chain_origin(melek.source_point(model.sources[0], model.grid.spacing),
+                                lattice.nx, lattice.ny, model.grid.cols * model.grid.spacing)
     folded = melek.chain_lattice(lattice.rest.reshape(shape), ls.curvature.reshape(
-        shape[1], shape[2], 2), lattice.spacing,
-        melek.chain_origin(point, lattice.nx, lattice.ny, side), lattice.physics.ground)
+        shape[1], shape[2], 2), lattice.spacing, origin, lattice.physics.ground)
     moved = np.where(lattice.pinned[:, None], lattice.rest, folded.reshape(-1, 3))
     ls.velocities = (moved - ls.positions) / dt
     ls.positions = moved
