@@ -24,9 +24,15 @@ MAX_CELLS_PER_STEP = 8.0
 
 
 class Strict(BaseModel):
-    """Base of every config section: unknown keys are errors, values are validated."""
+    """Base of every config section: unknown keys are errors, values are validated.
 
-    model_config = ConfigDict(extra="forbid", validate_default=True, validate_assignment=True)
+    Strict types: a bool is not a number, a string is not a number or a bool (an int
+    is a float); NaN and infinities are refused as not finite. Tuples may be given as
+    lists (TOML has no tuples), their items still strict.
+    """
+
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False,
+                              validate_default=True, validate_assignment=True)
 
 
 Coordinate = Annotated[float, Field(ge=0.0, description="sheet coordinate [m]")]
@@ -90,8 +96,10 @@ class PointIgnition(Strict):
 class LineIgnition(Strict):
     """Fire started along a straight segment of the sheet."""
 
-    start: tuple[Coordinate, Coordinate] = Field(..., description="segment start (x, y) [m]")
-    end: tuple[Coordinate, Coordinate] = Field(..., description="segment end (x, y) [m]")
+    start: tuple[Coordinate, Coordinate] = Field(..., strict=False,
+                                                 description="segment start (x, y) [m]")
+    end: tuple[Coordinate, Coordinate] = Field(..., strict=False,
+                                               description="segment end (x, y) [m]")
     time: float = Field(0.0, ge=0.0, description="time the segment catches fire [s], >= 0")
 
 
@@ -250,7 +258,8 @@ class Integrator(Strict):
 class Wind(Strict):
     """A uniform wind, optionally gusting, acting on the sheet as an outer force."""
 
-    velocity: Vector3 = Field((0.0, 0.0, 0.0), description="mean wind velocity [m/s]")
+    velocity: Vector3 = Field((0.0, 0.0, 0.0), strict=False,
+                              description="mean wind velocity [m/s]")
     gust_amplitude: float = Field(
         0.0, ge=0.0, le=10.0, description="relative amplitude of the gusts [1], range [0, 10]")
     gust_period: float = Field(2.0, gt=0.0, le=1e4, description="period of the gusts [s]")
@@ -265,7 +274,7 @@ Edge = Literal["top", "bottom", "left", "right", "corners"]
 class Environment(Strict):
     """Gravity, the ground, and what holds the sheet."""
 
-    gravity: Vector3 = Field((0.0, 0.0, -9.81), description="gravity [m/s^2]")
+    gravity: Vector3 = Field((0.0, 0.0, -9.81), strict=False, description="gravity [m/s^2]")
     ground: float | None = Field(
         None, ge=-1e4, le=1e4,
         description="height z of a ground plane the sheet rests on [m]; none if unset")

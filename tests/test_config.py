@@ -1,5 +1,6 @@
 """Experiment configs: every shipped file is valid; each kind of bad value is refused by field."""
 
+import re
 import tomllib
 
 import pytest
@@ -146,3 +147,21 @@ def test_unreadable_and_invalid_toml(tmp_path):
         load_experiment(broken)
     with pytest.raises(ConfigError, match="no such file"):
         load_experiment(tmp_path / "missing.toml")
+
+
+@pytest.mark.parametrize(("override", "message"), [
+    ("dt=true", "dt = true: Input should be a valid number"),
+    ('sheet.cells="64"', 'sheet.cells = "64": Input should be a valid integer'),
+    ("dt=nan", "dt = NaN: Input should be a finite number"),
+    ("sheet.material.V0=inf", "Input should be a finite number"),
+    ('recording.mesh="yes"', "Input should be a valid boolean"),
+    ("environment.gravity=[true, 0.0, -9.81]", "environment.gravity.0"),
+])
+def test_types_are_strict_and_numbers_finite(override, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        load_experiment("spread-circle", [override])
+
+
+def test_lists_stand_for_tuples_and_ints_for_floats():
+    config = load_experiment("spread-circle", ["environment.gravity=[0, 0, -10]", "dt=1"])
+    assert config.environment.gravity == (0.0, 0.0, -10.0) and config.dt == 1.0
