@@ -54,6 +54,8 @@ def resolve_path(name_or_path: str | os.PathLike) -> Path:
     """The file of a named experiment, or the path itself when it is a file."""
     text = str(name_or_path)
     path = Path(text)
+    if path.is_dir():
+        raise ConfigError(text, ["is a directory; give an experiment's TOML file or name"])
     if path.suffix == ".toml" or os.sep in text or path.is_file():
         if not path.is_file():
             raise ConfigError(text, ["no such file"])

@@ -108,3 +108,11 @@ def test_console_script_exits_2_without_traceback(args):
 ])
 def test_bench_refuses_bad_options(args, needle):
     assert_user_error(invoke(*args), needle)
+
+
+@pytest.mark.parametrize("args", [["run", "{dir}", "--no-record"], ["validate", "{dir}"],
+                                  ["inspect", "{dir}"], ["compare", "{dir}", "{dir}"]])
+def test_a_directory_is_named_as_one(args, tmp_path):
+    out = CliRunner().invoke(app, [a.format(dir=tmp_path) for a in args])
+    assert out.exit_code == 2
+    assert f"{tmp_path}: is a directory" in out.stderr and "Traceback" not in out.output

@@ -20,6 +20,8 @@ _PROPERTY = f"property:{PROPERTIES}:"
 def open_store(path: str | Path):
     """The recording's chunk store, or a BurnsimError for a missing or unreadable file."""
     path = Path(path)
+    if path.is_dir():
+        raise BurnsimError(f"{path}: is a directory; give a .rrd file")
     if not path.is_file():
         raise BurnsimError(f"{path}: no such file")
     try:
