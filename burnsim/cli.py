@@ -19,11 +19,11 @@ from burnsim.errors import BurnsimError
 from burnsim.experiments import (
     DEFAULT_EXPERIMENT,
     ConfigError,
+    check_inputs,
     experiment_names,
     load_experiment,
     load_raw,
     to_toml,
-    validate,
 )
 
 app = typer.Typer(
@@ -89,8 +89,7 @@ def validate_files(
     failed = False
     for path in files:
         try:
-            raw, resolved = load_raw(str(path))
-            validate(raw, str(resolved))
+            check_inputs(load_experiment(str(path)), str(path))
         except ConfigError as exc:
             failed = True
             typer.echo(str(exc), err=True)

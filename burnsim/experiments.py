@@ -155,18 +155,37 @@ def load_experiment(
 
     ``overrides`` are ``dotted.path=value`` strings applied before validation;
     ``seed`` and ``steps`` replace those fields (``steps`` drops ``duration``).
-    Relative mask paths are made relative to the experiment file.
+    Relative mask paths are made relative to the experiment file, or to the
+    working directory for a path given in ``overrides``.
     """
     raw, path = load_raw(name_or_path)
+    _resolve_mask_paths(raw, path.parent)
     for text in overrides or []:
         apply_override(raw, *parse_override(text))
+    _resolve_mask_paths(raw, Path.cwd())
     if seed is not None:
         raw["seed"] = seed
     if steps is not None:
         raw["steps"] = steps
         raw.pop("duration", None)
-    _resolve_mask_paths(raw, path.parent)
     return validate(raw, str(path))
+
+
+def check_inputs(config: Experiment, source: str) -> None:
+    """What a run reads besides its config (mask images): a ConfigError naming the
+    field for any it cannot read, so that ``validate`` refuses what ``run`` would."""
+    from burnsim.errors import BurnsimError
+    from burnsim.ignition import load_mask
+
+    cells = config.sheet.cells
+    problems = []
+    for k, mask in enumerate(config.ignition.masks):
+        try:
+            load_mask(mask.path, cells, cells, mask.threshold)
+        except BurnsimError as exc:
+            problems.append(f"ignition.masks.{k}.path: {exc}")
+    if problems:
+        raise ConfigError(source, problems)
 
 
 def _resolve_mask_paths(raw: dict[str, Any], folder: Path) -> None:

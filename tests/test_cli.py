@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 import tomllib
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -116,3 +117,31 @@ def test_a_directory_is_named_as_one(args, tmp_path):
     out = CliRunner().invoke(app, [a.format(dir=tmp_path) for a in args])
     assert out.exit_code == 2
     assert f"{tmp_path}: is a directory" in out.stderr and "Traceback" not in out.output
+
+
+def write_mask_experiment(folder, mask_path: str):
+    text = (Path(__file__).parents[1] / "experiments" / "spread-circle.toml").read_text()
+    text = text.replace("[[ignition.points]]", f"[[ignition.masks]]\npath = '{mask_path}'\n"
+                        "[[ignition.points]]", 1)
+    path = folder / "masked.toml"
+    path.write_text(text)
+    return path
+
+
+def test_validate_refuses_a_mask_that_run_could_not_read(tmp_path):
+    path = write_mask_experiment(tmp_path, "missing.png")
+    out = CliRunner().invoke(app, ["validate", str(path)])
+    assert out.exit_code == 2
+    assert "ignition.masks.0.path" in out.stderr and "cannot read" in out.stderr
+
+
+def test_a_mask_given_with_set_is_found_from_where_the_user_stands(tmp_path, monkeypatch):
+    import numpy as np
+
+    mask = np.zeros((8, 8), bool)
+    mask[3:5, 3:5] = True
+    np.save(tmp_path / "here.npy", mask)
+    monkeypatch.chdir(tmp_path)
+    out = CliRunner().invoke(app, ["run", "spread-circle", "--no-record", "--steps", "3",
+                                   "--set", "ignition.masks=[{path='here.npy'}]"])
+    assert out.exit_code == 0, out.output
