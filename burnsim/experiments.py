@@ -78,7 +78,18 @@ def read_toml(path: Path) -> dict[str, Any]:
         raise ConfigError(str(path), [f"not valid TOML: {exc}"]) from None
 
 
-def _format_error(error: dict[str, Any]) -> str:
+def _format_error(error: dict[str, Any], origins: dict[str, str] | None = None) -> str:
+    """One line per error: the dotted field, the value, what is allowed, and where the
+    value came from when not from the file (``origins``: dotted path -> option)."""
+    line = _describe_error(error)
+    where = ".".join(str(part) for part in error["loc"])
+    for key, origin in (origins or {}).items():
+        if where and (where == key or where.startswith(key + ".")):
+            return f"{line} (from {origin})"
+    return line
+
+
+def _describe_error(error: dict[str, Any]) -> str:
     where = ".".join(str(part) for part in error["loc"]) or "(experiment)"
     message = error["msg"].removeprefix("Value error, ")
     if error["type"] in ("missing",):
@@ -94,12 +105,14 @@ def _format_error(error: dict[str, Any]) -> str:
     return f"{where} = {shown}: {message}"
 
 
-def validate(raw: dict[str, Any], source: str) -> Experiment:
-    """Validate a raw table into an :class:`Experiment`, or raise ConfigError."""
+def validate(raw: dict[str, Any], source: str,
+             origins: dict[str, str] | None = None) -> Experiment:
+    """Validate a raw table into an :class:`Experiment`, or raise ConfigError; an error
+    in a field that ``origins`` names says which option gave its value."""
     try:
         return Experiment.model_validate(raw)
     except ValidationError as exc:
-        raise ConfigError(source, [_format_error(e) for e in exc.errors()]) from None
+        raise ConfigError(source, [_format_error(e, origins) for e in exc.errors()]) from None
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -160,15 +173,30 @@ def load_experiment(
     """
     raw, path = load_raw(name_or_path)
     _resolve_mask_paths(raw, path.parent)
+    origins: dict[str, str] = {}
     for text in overrides or []:
-        apply_override(raw, *parse_override(text))
+        dotted, value = parse_override(text)
+        apply_override(raw, dotted, value)
+        origins[".".join(dotted)] = f"--set {text}"
     _resolve_mask_paths(raw, Path.cwd())
     if seed is not None:
-        raw["seed"] = seed
+        _replace(raw, origins, "--seed", seed, ("seed",))
     if steps is not None:
-        raw["steps"] = steps
-        raw.pop("duration", None)
-    return validate(raw, str(path))
+        _replace(raw, origins, "--steps", steps, ("steps", "duration"))
+    return validate(raw, str(path), origins)
+
+
+def _replace(raw: dict[str, Any], origins: dict[str, str], option: str, value: Any,
+             fields: tuple[str, ...]) -> None:
+    """``option`` sets ``fields[0]`` to ``value`` and drops the other ``fields``; a
+    ``--set`` of any of them as well is an error, not silently overridden."""
+    for key in fields:
+        if key in origins:
+            raise ConfigError(option, [f"{key}: also given with {origins[key]}; "
+                                       f"{option} replaces it, give one or the other"])
+        raw.pop(key, None)
+    raw[fields[0]] = value
+    origins[fields[0]] = f"{option} {value}"
 
 
 def check_inputs(config: Experiment, source: str) -> None:

@@ -165,3 +165,18 @@ def test_types_are_strict_and_numbers_finite(override, message):
 def test_lists_stand_for_tuples_and_ints_for_floats():
     config = load_experiment("spread-circle", ["environment.gravity=[0, 0, -10]", "dt=1"])
     assert config.environment.gravity == (0.0, 0.0, -10.0) and config.dt == 1.0
+
+
+@pytest.mark.parametrize(("options", "message"), [
+    ({"overrides": ["sheet.cells=3"]},
+     "sheet.cells = 3: Input should be greater than or equal to 8 (from --set sheet.cells=3)"),
+    ({"steps": 0}, "steps = 0: Input should be greater than or equal to 1 (from --steps 0)"),
+    ({"overrides": ["duration=-1"], "steps": 5},
+     "--steps: duration: also given with --set duration=-1; --steps replaces it"),
+    ({"overrides": ["seed=4"], "seed": 3},
+     "--seed: seed: also given with --set seed=4; --seed replaces it"),
+])
+def test_a_message_says_where_a_bad_value_came_from(options, message):
+    with pytest.raises(ConfigError) as caught:
+        load_experiment("spread-circle", **options)
+    assert message in str(caught.value)
