@@ -28,6 +28,7 @@ from burnsim.experiments import (
 
 app = typer.Typer(
     add_completion=False,
+    rich_markup_mode=None,  # plain help: flags without type tags, every default shown
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     help="Simulate thin sheets burning and record every run to a Rerun .rrd file.",
@@ -105,6 +106,31 @@ def schema() -> None:
     typer.echo(json.dumps(Experiment.model_json_schema(), indent=2))
 
 
+#: Seconds between progress lines when stderr is not a terminal.
+PROGRESS_EVERY = 5.0
+
+
+def _progress_lines(total: int):
+    """Progress off a terminal: a line on stderr once the model is built, then one
+    every PROGRESS_EVERY seconds of wall time, and at the last step."""
+    import time
+
+    started = time.perf_counter()
+    last = [started]
+
+    def report(k: int, _total: int) -> None:
+        now = time.perf_counter()
+        if k == 0:
+            typer.echo(f"model built in {now - started:.2f} s; {total} steps", err=True)
+            last[0] = now
+        elif now - last[0] >= PROGRESS_EVERY or k == total:
+            typer.echo(f"step {k}/{total} ({100 * k / total:.0f}%), "
+                       f"{now - started:.1f} s", err=True)
+            last[0] = now
+
+    return report
+
+
 def _progress_bar(total: int):
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -118,13 +144,15 @@ def _progress_bar(total: int):
 def run(
     experiment: Annotated[str, typer.Argument(help="experiment name or TOML file")] = (
         DEFAULT_EXPERIMENT),
-    out: Annotated[Path | None, typer.Option(help="output .rrd (default runs/NAME.rrd)")] = None,
+    out: Annotated[Path | None, typer.Option(
+        metavar="PATH.rrd", help="output .rrd (default runs/NAME.rrd)")] = None,
     set_: Annotated[list[str] | None, typer.Option(
-        "--set", help="override a field: dotted.path=value (repeatable)")] = None,
+        "--set", metavar="dotted.path=value", help="override a field (repeatable)")] = None,
     steps: Annotated[int | None, typer.Option(help="run this many steps")] = None,
     seed: Annotated[int | None, typer.Option(help="random seed")] = None,
     no_record: Annotated[bool, typer.Option("--no-record", help="write no recording")] = False,
-    force: Annotated[bool, typer.Option(help="overwrite an existing output file")] = False,
+    force: Annotated[bool, typer.Option("--force", help="overwrite an existing output file")] = (
+        False),
 ) -> None:
     """Run an experiment, record it, and print a summary."""
     from burnsim.simulate import simulate
@@ -149,7 +177,8 @@ def run(
             raise fail(f"cannot create {target.parent}: {exc.strerror}") from None
         recorder = RerunRecorder(target, config)
     total = config.total_steps
-    bar, progress = _progress_bar(total) if sys.stderr.isatty() else (None, None)
+    bar, progress = (_progress_bar(total) if sys.stderr.isatty() else
+                     (None, _progress_lines(total)))
     previous = signal.signal(signal.SIGTERM, _terminate)
 
     def saved(form: str) -> str:
@@ -176,7 +205,8 @@ def run(
         f"experiment     {config.name}",
         f"steps          {result.steps}",
         f"simulated time {result.state.time:.3f} s",
-        f"wall time      {result.wall_time:.3f} s",
+        f"wall time      {result.build_time + result.wall_time:.3f} s "
+        f"(model built in {result.build_time:.3f} s)",
         f"steps/s        {rate:.1f}",
         f"output         {target if target else '(not recorded)'}",
         "final metrics:",
@@ -206,6 +236,7 @@ def comparison_table(final: dict[str, float]) -> str:
 
 
 bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",
+                        rich_markup_mode=None,
                         no_args_is_help=True)
 app.add_typer(bench_app, name="bench")
 

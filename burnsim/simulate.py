@@ -32,6 +32,7 @@ class Result:
         metrics: name -> (S + 1,) float64, every metric after each step.
         frame_steps: steps that were handed to the recorder.
         wall_time: seconds of wall-clock time the step loop took.
+        build_time: seconds it took to build the model and the first state.
     """
 
     config: Experiment
@@ -41,6 +42,7 @@ class Result:
     metrics: dict[str, np.ndarray]
     frame_steps: list[int]
     wall_time: float
+    build_time: float = 0.0
 
     @property
     def steps(self) -> int:
@@ -76,23 +78,28 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         config: a validated experiment.
         recorder: where frames go (default: nowhere).
         steps: run this many steps instead of the config's.
-        progress: called as ``progress(step, total)`` after every step.
+        progress: called as ``progress(step, total)`` once the model is built
+            (step 0) and after every step.
 
     The recorder is closed however the run ends (a non-finite state raises
     :class:`~burnsim.errors.NonFiniteStateError`, Ctrl-C raises
     KeyboardInterrupt), so what was recorded stays readable.
     """
     recorder = recorder or NullRecorder()
+    building = time.perf_counter()
     rng = np.random.default_rng(config.seed)
     model = build_model(config, rng)
     total = model.steps if steps is None else steps
     state = initial_state(model, rng)
+    build_time = time.perf_counter() - building
     history: dict[str, np.ndarray] = {}
     schedule = set(frame_schedule(model.dt, total, model.frame_rate).tolist())
     frames: list[int] = []
     started = time.perf_counter()
     recorder.open(run_info(config), model)
     try:
+        if progress is not None:
+            progress(0, total)
         for k in range(total + 1):
             if k > 0:
                 step(model, state)
@@ -111,4 +118,4 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         recorder.close()
     wall = time.perf_counter() - started
     times = np.arange(total + 1) * model.dt
-    return Result(config, model, state, times, history, frames, wall)
+    return Result(config, model, state, times, history, frames, wall, build_time)

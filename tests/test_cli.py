@@ -145,3 +145,22 @@ def test_a_mask_given_with_set_is_found_from_where_the_user_stands(tmp_path, mon
     out = CliRunner().invoke(app, ["run", "spread-circle", "--no-record", "--steps", "3",
                                    "--set", "ignition.masks=[{path='here.npy'}]"])
     assert out.exit_code == 0, out.output
+
+
+def test_a_run_off_a_terminal_reports_its_progress_on_stderr():
+    out = CliRunner().invoke(app, ["run", "spread-circle", "--no-record", "--steps", "20",
+                                   "--set", "sheet.cells=32"])
+    assert out.exit_code == 0, out.output
+    lines = out.stderr.splitlines()
+    assert lines[0].startswith("model built in ") and lines[0].endswith("; 20 steps")
+    assert lines[-1].startswith("step 20/20 (100%)")
+    wall = next(line for line in out.stdout.splitlines() if line.startswith("wall time"))
+    total, built = float(wall.split()[2]), float(wall.split("built in ")[1].split()[0])
+    assert total >= built > 0  # the build is shown and counted
+
+
+def test_help_reads_cleanly_with_defaults():
+    out = CliRunner().invoke(app, ["run", "--help"])
+    assert out.exit_code == 0
+    assert "<bool>" not in out.stdout and "--no-record " in out.stdout
+    assert "[default: paper]" in out.stdout
