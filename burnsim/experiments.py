@@ -26,11 +26,15 @@ DEFAULT_EXPERIMENT = "paper"
 
 
 def experiments_dir() -> Path:
-    """The folder of named experiments (``$BURNSIM_EXPERIMENTS`` or the repository's)."""
+    """The folder of named experiments: ``$BURNSIM_EXPERIMENTS``, else the repository's
+    ``experiments/`` in a source checkout, else the copy installed with the package."""
     env = os.environ.get("BURNSIM_EXPERIMENTS")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parent.parent / "experiments"
+    checkout = Path(__file__).resolve().parent.parent / "experiments"
+    if checkout.is_dir():
+        return checkout
+    return Path(__file__).resolve().parent / "_experiments"  # where the wheel puts them
 
 
 def experiment_names() -> list[str]:

@@ -23,3 +23,31 @@ def test_experiment_runs_finite(name, small_config):
     assert all(((f >= 0) & (f <= 1)).all() for f in fractions)
     np.testing.assert_allclose(fractions[0] + fractions[1], fractions[2])
     assert (np.diff(result.metrics["ignited_fraction"]) >= 0).all()  # fire never un-burns
+
+
+def test_a_wheel_ships_the_experiments_and_runs_them(tmp_path):
+    """Built and unpacked outside the checkout, the package lists and runs its experiments."""
+    import os
+    import subprocess
+    import sys
+    import zipfile
+    from pathlib import Path
+
+    root = Path(__file__).parents[1]
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w",
+                            str(tmp_path / "wheel"), str(root)], capture_output=True, text=True,
+                           timeout=300)
+    assert built.returncode == 0, built.stderr
+    (wheel,) = (tmp_path / "wheel").glob("burnsim-*.whl")
+    with zipfile.ZipFile(wheel) as archive:
+        archive.extractall(tmp_path / "site")
+    env = dict(os.environ, PYTHONPATH=str(tmp_path / "site"), CI="1")
+    env.pop("BURNSIM_EXPERIMENTS", None)
+    listed = subprocess.run([sys.executable, "-m", "burnsim.cli", "list"], cwd=tmp_path,
+                            capture_output=True, text=True, env=env, timeout=120)
+    assert listed.returncode == 0, listed.stderr
+    assert {"paper", "spread-circle"} <= {line.split()[0] for line in listed.stdout.splitlines()}
+    ran = subprocess.run([sys.executable, "-m", "burnsim.cli", "run", "spread-circle",
+                          "--no-record", "--steps", "3"], cwd=tmp_path, capture_output=True,
+                         text=True, env=env, timeout=120)
+    assert ran.returncode == 0, ran.stderr
