@@ -15,7 +15,7 @@ from typing import Annotated
 import typer
 
 from burnsim.config import Experiment
-from burnsim.errors import BurnsimError
+from burnsim.errors import BurnsimError, NonFiniteStateError
 from burnsim.experiments import (
     DEFAULT_EXPERIMENT,
     ConfigError,
@@ -36,6 +36,7 @@ app = typer.Typer(
 
 EXIT_DIFFERENT = 1
 EXIT_USER_ERROR = 2
+EXIT_NON_FINITE = 3
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
 
@@ -194,6 +195,9 @@ def run(
     except KeyboardInterrupt:
         typer.echo(f"interrupted{saved('; the recording so far is in {}')}", err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
+    except NonFiniteStateError as exc:
+        typer.echo(f"error: {exc}{saved(' (the recording so far is in {})')}", err=True)
+        raise typer.Exit(EXIT_NON_FINITE) from None
     except BurnsimError as exc:
         raise fail(f"{exc}{saved(' (the recording so far is in {})')}") from None
     finally:

@@ -97,23 +97,25 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
     frames: list[int] = []
     started = time.perf_counter()
     recorder.open(run_info(config), model)
+    # A blow-up is reported once, by the finiteness checks, not as numpy warnings.
     try:
-        if progress is not None:
-            progress(0, total)
-        for k in range(total + 1):
-            if k > 0:
-                step(model, state)
-            values = evaluate(model, state)
-            for name, value in values.items():
-                if not math.isfinite(value):
-                    raise NonFiniteStateError(f"metric {name}", state.step, state.time,
-                                              "in the metrics of the whole sheet")
-                history.setdefault(name, np.full(total + 1, np.nan))[k] = value
-            if k in schedule:
-                recorder.frame(model, state, values)
-                frames.append(k)
-            if progress is not None and k > 0:
-                progress(k, total)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            if progress is not None:
+                progress(0, total)
+            for k in range(total + 1):
+                if k > 0:
+                    step(model, state)
+                values = evaluate(model, state)
+                for name, value in values.items():
+                    if not math.isfinite(value):
+                        raise NonFiniteStateError(f"metric {name}", state.step, state.time,
+                                                  "in the metrics of the whole sheet")
+                    history.setdefault(name, np.full(total + 1, np.nan))[k] = value
+                if k in schedule:
+                    recorder.frame(model, state, values)
+                    frames.append(k)
+                if progress is not None and k > 0:
+                    progress(k, total)
     finally:
         recorder.close()
     wall = time.perf_counter() - started
