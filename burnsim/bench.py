@@ -77,14 +77,15 @@ def format_table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def stable(config, scheme: str, seconds: float = 2.0) -> bool:
-    """Whether ``scheme`` keeps a kicked lattice finite, with strain under 0.5 and its
-    energy not above the start, for ``seconds`` [s] at the config's dt."""
+def stable(config, scheme: str, seconds: float = 2.0, substeps: int | None = None) -> bool:
+    """Whether ``scheme`` (with ``substeps``, else the config's) keeps a kicked lattice
+    finite, with strain under 0.5 and its energy not above the start, for ``seconds``
+    [s] at the config's dt."""
     from burnsim.forces import spring_strain
     from burnsim.scenes import lattice_scene, run_lattice
 
     model, _, _ = lattice_scene(config)
-    x, v, _, energy = run_lattice(config, seconds, kick=0.05, scheme=scheme)
+    x, v, _, energy = run_lattice(config, seconds, kick=0.05, scheme=scheme, substeps=substeps)
     if not (np.isfinite(x).all() and np.isfinite(v).all()):
         return False
     strain = spring_strain(x, model.lattice.springs, model.lattice.rest_length)
@@ -100,9 +101,10 @@ def largest_stable_dt(table: str, scale: float, scheme: str, substeps: int | Non
     mass, damping, *k = TABLE_1[table]
 
     def ok(dt: float) -> bool:
+        # Built with automatic substeps (the config refuses too few), stepped with ``substeps``.
         config = lattice_config(mass=mass, damping=damping, k=k, scale=scale, dt=dt,
-                                substeps=substeps, max_substeps=100_000)
-        return stable(config, scheme, seconds=max(2.0, 20 * dt))
+                                max_substeps=100_000)
+        return stable(config, scheme, seconds=max(2.0, 20 * dt), substeps=substeps)
 
     if ok(top):
         return top

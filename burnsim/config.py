@@ -422,7 +422,14 @@ class Experiment(Strict):
             raise ValueError(
                 f"integrator.scheme = explicit is unstable at dt = {self.dt} s for these springs "
                 f"and masses (bound {bound:.3g} s); use symplectic or projective, or a smaller dt")
-        if scheme == "symplectic" and self.integrator.substeps is None:
+        substeps = self.integrator.substeps
+        if scheme == "symplectic" and substeps is not None and substeps * bound < self.dt:
+            needed = math.ceil(self.dt / bound)
+            raise ValueError(
+                f"integrator.substeps = {substeps} is too few for these springs and masses: "
+                f"symplectic Euler needs at least {needed} at dt = {self.dt:.4g} s (its stable "
+                f"step is {bound:.3g} s); leave it unset for automatic substeps")
+        if scheme == "symplectic" and substeps is None:
             needed = math.ceil(self.dt / bound)
             if needed > self.integrator.max_substeps:
                 raise ValueError(

@@ -56,12 +56,13 @@ def lattice_scene(config: Experiment) -> tuple[Model, State, Dynamics]:
 
 
 def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int = 0,
-                scheme: str | None = None):
+                scheme: str | None = None, substeps: int | None = None):
     """Step the bare lattice (no fire) under gravity for ``seconds`` [s].
 
     ``kick`` displaces the free vertices by that share of the lattice spacing
-    (seeded). ``scheme`` overrides the config's integrator (so the explicit
-    scheme can be run past the step the config would refuse). Returns
+    (seeded). ``scheme`` and ``substeps`` override the config's integrator (so
+    the explicit scheme, or symplectic Euler with too few substeps, can be run
+    past the step the config would refuse). Returns
     positions, velocities, dynamics and the energy (kinetic + springs) [J] at
     the start and after every step.
     """
@@ -78,7 +79,8 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
         solver = (ProjectiveSolver(lattice.springs, len(x)) if scheme == "projective" else
                   ImplicitSolver(physics.tolerance, physics.max_iterations,
                                  physics.refactor_after))
-    substeps = physics.substeps or auto_substeps(dyn, config.dt, physics.max_substeps)
+    substeps = substeps or physics.substeps or auto_substeps(dyn, config.dt,
+                                                             physics.max_substeps)
 
     def total():
         length = np.linalg.norm(x[dyn.springs[:, 1]] - x[dyn.springs[:, 0]], axis=1)

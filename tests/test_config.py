@@ -180,3 +180,12 @@ def test_a_message_says_where_a_bad_value_came_from(options, message):
     with pytest.raises(ConfigError) as caught:
         load_experiment("spread-circle", **options)
     assert message in str(caught.value)
+
+
+def test_too_few_symplectic_substeps_are_refused_up_front():
+    with pytest.raises(ConfigError, match=r"integrator.substeps = 1 is too few for these springs"
+                                          r" and masses: symplectic Euler needs at least \d+"):
+        load_experiment("paper", ['integrator.scheme="symplectic"', "integrator.substeps=1"])
+    enough = load_experiment("paper", ['integrator.scheme="symplectic"',  # automatic: fine
+                                       "integrator.max_substeps=5000"])
+    assert enough.integrator.substeps is None

@@ -1,5 +1,6 @@
 """Recordings read back with Rerun's own reader and CLI: entities, frames, values, properties."""
 
+import importlib
 import json
 import os
 import shutil
@@ -244,19 +245,28 @@ def test_an_unwritable_output_is_one_line_and_no_rerun_warning(tmp_path):
     assert len(lines) == 1 and lines[0].startswith("error: cannot write recording /proc/x.rrd")
 
 
-def test_a_run_that_blows_up_stops_with_where_and_when_and_keeps_its_recording(tmp_path):
-    """Symplectic Euler with one substep at 1/30 s, far past its stable step: it must stop
-    at once with exit 3, one line naming the step, the time and the quantity, no numpy
-    warnings, and the recording up to there readable."""
+def test_a_run_that_blows_up_stops_with_where_and_when_and_keeps_its_recording(tmp_path,
+                                                                              monkeypatch):
+    """A velocity turned infinite at step 10 (no valid config blows up: those that would
+    are refused up front) must stop the run at once with exit 3 and one line naming the
+    quantity, the step and the time, raise no numpy warning (the suite makes those
+    errors), and leave the recording up to there readable."""
+    simulate_module = importlib.import_module("burnsim.simulate")  # the module, not the function
+    real_step = simulate_module.step
+
+    def blowing_up(model, state):
+        if state.step == 10:
+            state.lattice.velocities[0] = np.inf
+        real_step(model, state)
+
+    monkeypatch.setattr(simulate_module, "step", blowing_up)
     out = tmp_path / "blown.rrd"
-    done = subprocess.run(
-        [sys.executable, "-m", "burnsim.cli", "run", "paper", "--out", str(out), "--steps",
-         "300", "--set", 'integrator.scheme="symplectic"', "--set", "integrator.substeps=1",
-         "--set", "sheet.cells=32", "--set", "lattice.nx=8", "--set", "lattice.ny=8"],
-        capture_output=True, text=True, timeout=300, env=dict(os.environ, CI="1"))
-    assert done.returncode == 3, done.stderr
+    done = CliRunner().invoke(app, ["run", "paper", "--out", str(out), "--steps", "60",
+                                    "--set", "sheet.cells=32", "--set", "lattice.nx=8",
+                                    "--set", "lattice.ny=8"])
+    assert done.exit_code == 3, done.output
     errors = [line for line in done.stderr.splitlines() if line.startswith("error:")]
-    assert len(errors) == 1 and "became non-finite at step" in errors[0] and "t = " in errors[0]
-    assert "Warning" not in done.stderr and "Traceback" not in done.stderr
+    assert len(errors) == 1 and "became non-finite at step 11 (t = 0.3667 s)" in errors[0]
     assert f"the recording so far is in {out}" in errors[0]
     assert rerun_cli("rrd", "verify", str(out)).returncode == 0
+    assert read_summary(out).frames >= 10
