@@ -56,26 +56,22 @@ def vertex_normals(x: np.ndarray) -> np.ndarray:
 
 
 def wind_force(x: np.ndarray, v: np.ndarray, area: np.ndarray, wind: np.ndarray,
-               drag: float) -> np.ndarray:
-    """Quasi-steady normal pressure of the relative wind on each vertex's area.
+               drag: float) -> tuple[np.ndarray, np.ndarray]:
+    """Quasi-steady normal pressure of the relative wind on each vertex's area, and its
+    velocity derivative.
 
-    ``F = drag A ((w - v).n) |(w - v).n| n``; ``area`` (V,) [m^2], ``wind`` (3,)
-    [m/s], ``drag`` [kg/m^3].
+    ``F = drag A ((w - v).n) |(w - v).n| n`` (V, 3) [N], and ``-dF/dv =
+    2 drag A |(w - v).n| n n^T`` (V, 3, 3) [kg/s], the drag the relative wind puts on
+    a moving vertex (an implicit scheme takes it into its step; explicitly, a light
+    sheet in a strong wind overshoots); ``area`` (V,) [m^2], ``wind`` (3,) [m/s],
+    ``drag`` [kg/m^3].
     """
     normal = vertex_normals(x)
     relative = np.sum((wind[None, :] - v) * normal, axis=1)
-    return (drag * area * relative * np.abs(relative))[:, None] * normal
-
-
-def wind_drag_blocks(x: np.ndarray, v: np.ndarray, area: np.ndarray, wind: np.ndarray,
-                     drag: float) -> np.ndarray:
-    """``-dF/dv`` (V, 3, 3) [kg/s] of :func:`wind_force`: ``2 drag A |(w - v).n| n n^T``,
-    the drag the relative wind puts on a moving vertex (an implicit scheme takes it
-    into its step; explicitly, a light sheet in a strong wind overshoots)."""
-    normal = vertex_normals(x)
-    relative = np.abs(np.sum((wind[None, :] - v) * normal, axis=1))
-    return (2.0 * drag * area * relative)[:, None, None] * (normal[:, :, None]
-                                                            * normal[:, None, :])
+    force = (drag * area * relative * np.abs(relative))[:, None] * normal
+    blocks = (2.0 * drag * area * np.abs(relative))[:, None, None] * (
+        normal[:, :, None] * normal[:, None, :])
+    return force, blocks
 
 
 def damping_force(v: np.ndarray, damping: np.ndarray) -> np.ndarray:

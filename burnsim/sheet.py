@@ -82,9 +82,9 @@ def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float,
     if physics.wind is None:
         return total, None
     gust = 1.0 + physics.gust_amplitude * math.sin(2 * math.pi * time / physics.gust_period)
-    args = (ls.positions, ls.velocities, lattice.vertex_area, physics.wind * gust, physics.drag)
-    total += forces.wind_force(*args)
-    return total, forces.wind_drag_blocks(*args)
+    wind, drag = forces.wind_force(ls.positions, ls.velocities, lattice.vertex_area,
+                                   physics.wind * gust, physics.drag)
+    return total + wind, drag
 
 
 def rotations(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, np.ndarray]:

@@ -82,12 +82,12 @@ def compare_recordings(first: str | Path, second: str | Path, names: list[str] |
 def format_comparison(rows: list[MetricComparison], only_a: list[str],
                       only_b: list[str]) -> str:
     """The table ``burnsim compare`` prints."""
+    from burnsim.bench import format_table
+
     header = ["metric", "first", "second", "largest |diff|", "at step", "agree"]
     table = [[r.name, f"{r.final_a:.6g}", f"{r.final_b:.6g}", f"{r.largest:.3g}",
               str(r.step), "yes" if r.agree else "NO"] for r in rows]
-    widths = [max(len(line[i]) for line in [header, *table]) for i in range(len(header))]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip()
-             for line in [header, *table]]
+    lines = [format_table(header, table)]
     lines += [f"only in the first: {', '.join(only_a)}"] if only_a else []
     lines += [f"only in the second: {', '.join(only_b)}"] if only_b else []
     return "\n".join(lines)
