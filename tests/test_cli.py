@@ -156,7 +156,7 @@ def test_a_run_off_a_terminal_reports_its_progress_on_stderr():
     assert lines[-1].startswith("step 20/20 (100%)")
     wall = next(line for line in out.stdout.splitlines() if line.startswith("wall time"))
     total, built = float(wall.split()[2]), float(wall.split("built in ")[1].split()[0])
-    assert total >= built > 0  # the build is shown and counted
+    assert total >= built >= 0  # the build is shown and counted (a 32^2 build can take < 0.5 ms)
 
 
 def test_help_reads_cleanly_with_defaults():
