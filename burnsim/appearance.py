@@ -3,7 +3,7 @@
 Colours follow the burn: paper (unburnt), glowing orange when a cell catches
 fire, darkening to char over its burn, ash grey once burnt. The display mesh
 samples the sheet on a grid of ``blocks`` of ``f x f`` cells (``f`` chosen so
-there are at most ``mesh_cells`` per side) and drops every block of which at
+there are at most ``display_cells`` per side) and drops every block of which at
 least half the cells are burnt, so holes open where the sheet has burnt away.
 """
 
@@ -39,6 +39,15 @@ def cell_colours(model: Model, state: State) -> np.ndarray:
     return colour
 
 
+def display_cells(model: Model, mesh_cells: int, per_lattice_cell: int) -> int:
+    """Display cells per side [1] of the recorded mesh: at most ``mesh_cells``, and for a
+    sheet a lattice deforms, ``per_lattice_cell`` per lattice cell side, which is all the
+    shape the lattice can show (its positions are logged every frame, a flat sheet's once)."""
+    if model.lattice is None:
+        return mesh_cells
+    return min(mesh_cells, per_lattice_cell * max(model.lattice.nx, model.lattice.ny))
+
+
 @dataclass(frozen=True)
 class DisplayMesh:
     """Topology of the recorded sheet mesh.
@@ -62,9 +71,10 @@ class DisplayMesh:
     weights: tuple[np.ndarray, np.ndarray] | None
 
     @classmethod
-    def build(cls, model: Model, mesh_cells: int) -> DisplayMesh:
+    def build(cls, model: Model, cells: int) -> DisplayMesh:
+        """The mesh of at most ``cells`` display cells per side (see ``display_cells``)."""
         n = model.grid.rows
-        factor = max(1, -(-n // mesh_cells))
+        factor = max(1, -(-n // cells))
         blocks = -(-n // factor)
         side = n * model.grid.spacing
         ticks = np.minimum(np.arange(blocks + 1) * factor * model.grid.spacing, side)

@@ -7,6 +7,7 @@ output) prints one clear message to stderr and exits with status 2.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sys
 from pathlib import Path
@@ -47,6 +48,17 @@ class Terminated(KeyboardInterrupt):
 
 def _terminate(signum, frame) -> None:
     raise Terminated
+
+
+Verbose = Annotated[bool, typer.Option(
+    "--verbose", help="show Rerun's own log lines (from RUST_LOG if set, else info)")]
+
+
+def rerun_logs(verbose: bool) -> None:
+    """Silence Rerun's log lines (its WARN lines would follow burnsim's one-line errors)
+    unless ``--verbose`` asks for them. Must run before rerun is imported; an explicit
+    ``RUST_LOG`` in the environment is kept either way."""
+    os.environ.setdefault("RUST_LOG", "info" if verbose else "off")
 
 
 def fail(message: str) -> typer.Exit:
@@ -154,8 +166,10 @@ def run(
     no_record: Annotated[bool, typer.Option("--no-record", help="write no recording")] = False,
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing output file")] = (
         False),
+    verbose: Verbose = False,
 ) -> None:
     """Run an experiment, record it, and print a summary."""
+    rerun_logs(verbose)
     from burnsim.simulate import simulate
 
     try:
@@ -339,8 +353,10 @@ def bench_particles() -> None:
 @app.command()
 def inspect(
     recording: Annotated[Path, typer.Argument(help="a .rrd file written by burnsim run")],
+    verbose: Verbose = False,
 ) -> None:
     """Read a recording back and print its experiment, config hash, frames and final metrics."""
+    rerun_logs(verbose)
     from burnsim.recording.reader import read_summary
 
     try:
@@ -358,9 +374,11 @@ def compare(
         help="compare only this metric (repeatable; default: every metric both hold)")] = None,
     rtol: Annotated[float, typer.Option(
         help="relative tolerance: agree where |a - b| <= rtol * max(|a|, |b|)")] = 1e-9,
+    verbose: Verbose = False,
 ) -> None:
     """Compare two recordings metric by metric: final values side by side, the largest
     difference over the run and its step. Exit 0 when all agree, 1 when any differs."""
+    rerun_logs(verbose)
     from burnsim.recording.compare import compare_recordings, format_comparison
 
     if not (rtol >= 0.0 and rtol < float("inf")):

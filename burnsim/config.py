@@ -327,6 +327,14 @@ class Recording(Strict):
         64, ge=1, le=4096,
         description="most display cells per side of the recorded mesh [1], range [1, 4096]",
     )
+    mesh_per_lattice_cell: int = Field(
+        3, ge=1, le=64,
+        description="display cells per lattice cell side of a deforming sheet [1], range "
+                    "[1, 64]: the trilinear FFD is bilinear within a lattice cell, so 3 show "
+                    "its bend to within h^2 kappa / 18 (0.2 mm at paper's tightest curl) and "
+                    "blocks of 3 x 3 cells at N = 128; more only grow the file (positions are "
+                    "logged every frame)",
+    )
     metrics: bool = Field(True, description="log the scalar metrics")
 
 

@@ -3,6 +3,7 @@
 import importlib
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -15,9 +16,11 @@ import pytest
 from typer.testing import CliRunner
 
 from burnsim import simulate
-from burnsim.appearance import DisplayMesh
+from burnsim.appearance import DisplayMesh, display_cells
 from burnsim.cli import app
 from burnsim.experiments import config_json
+from burnsim.lattice import STRUCTURAL
+from burnsim.metrics import LIVE_SPRING
 from burnsim.recording.reader import (
     open_store,
     read_entities,
@@ -26,7 +29,7 @@ from burnsim.recording.reader import (
     read_properties,
     read_summary,
 )
-from burnsim.recording.rerun_recorder import RerunRecorder
+from burnsim.recording.rerun_recorder import RerunRecorder, blueprint
 
 RERUN = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
 
@@ -113,6 +116,36 @@ def test_same_seed_compares_equal_other_seed_does_not(tmp_path, small_config):
     same = rerun_cli("rrd", "compare", "--unordered", str(a), str(b))
     assert same.returncode == 0, same.stderr
     assert rerun_cli("rrd", "compare", "--unordered", str(a), str(c)).returncode != 0
+    # The blueprint too: its views and containers keep their ids from run to run.
+    layouts = [blueprint_items(path) for path in (a, b)]
+    assert len(layouts[0]) == count_items(blueprint().root_container)
+    assert layouts[0] == layouts[1]
+
+
+def count_items(item) -> int:
+    """Containers and views in a blueprint tree."""
+    return 1 + sum(count_items(child) for child in getattr(item, "contents", None) or []
+                   if hasattr(child, "id"))
+
+
+def blueprint_items(path: Path) -> list[str]:
+    """The entity paths of the blueprint's views and containers, as Rerun prints them."""
+    printed = rerun_cli("rrd", "print", "-v", str(path)).stdout
+    return sorted(set(re.findall(r"/(?:view|container)/[0-9a-f-]{36}", printed)))
+
+
+def test_rerun_logs_only_with_verbose(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "RUST_LOG"}
+    stderr = {}
+    for flags in ([], ["--verbose"]):
+        done = subprocess.run(
+            [sys.executable, "-m", "burnsim.cli", "run", "spread-circle", "--force",
+             "--out", str(tmp_path / "a.rrd"), "--set", "sheet.cells=16", *flags],
+            capture_output=True, text=True, timeout=120, env=dict(env, CI="1"))
+        assert done.returncode == 0, done.stderr
+        stderr[bool(flags)] = done.stderr
+    assert "INFO" not in stderr[False] and "rerun" not in stderr[False]
+    assert "INFO" in stderr[True]
 
 
 def test_inspect_prints_the_summary(recorded):
@@ -198,12 +231,17 @@ def test_mesh_loses_the_burnt_blocks(recorded):
     rows = table.to_pylist()
     first = rows[0]["/sheet/mesh:Mesh3D:triangle_indices"]
     last = rows[-1]["/sheet/mesh:Mesh3D:triangle_indices"]
-    mesh = DisplayMesh.build(result.model, result.config.recording.mesh_cells)
+    options = result.config.recording
+    mesh = DisplayMesh.build(result.model, display_cells(
+        result.model, options.mesh_cells, options.mesh_per_lattice_cell))
     kept = mesh.kept_triangles(result.model, result.state)
     assert len(first) == len(mesh.triangles)
     assert len(last) == len(kept) < len(first)  # holes where the sheet burnt away
+    # Only the vertices the kept triangles use are logged (the rest burnt away).
     colours = rows[-1]["/sheet/mesh:Mesh3D:vertex_colors"]
-    assert len(colours) == len(mesh.rest_positions())
+    positions = rows[-1]["/sheet/mesh:Mesh3D:vertex_positions"]
+    assert len(colours) == len(positions) == len(np.unique(np.array(last)))
+    assert len(positions) < len(mesh.rest_positions())
 
 
 def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):
@@ -219,19 +257,36 @@ def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):
         "particle_count"][-1]
 
 
-def test_mesh_vertices_of_burnt_pieces_do_not_leave_the_sheet(tmp_path, small_config):
+def test_mesh_and_grid_lines_hold_only_what_is_left(tmp_path, small_config):
     config = small_config("cloth", cells=32, steps=600, extra=["lattice.nx=8", "lattice.ny=8",
                                                                "recording.frame_rate=5"])
     path = tmp_path / "cloth.rrd"
-    simulate(config, recorder=RerunRecorder(path, config))
-    table = open_store(path).reader("step", contents="/sheet/mesh",
-                                    fill_latest_at=True).to_arrow_table()
+    result = simulate(config, recorder=RerunRecorder(path, config))
+    store = open_store(path)
+    table = store.reader("step", contents="/sheet/mesh", fill_latest_at=True).to_arrow_table()
     last = table.slice(table.num_rows - 1).to_pylist()[0]
     positions = np.array(last["/sheet/mesh:Mesh3D:vertex_positions"])
     used = np.unique(np.array(last["/sheet/mesh:Mesh3D:triangle_indices"]).ravel())
-    assert len(used) < len(positions)  # some of the sheet has burnt away
-    low, high = positions[used].min(axis=0), positions[used].max(axis=0)
-    assert ((positions >= low - 1e-6) & (positions <= high + 1e-6)).all()
+    options = config.recording
+    mesh = DisplayMesh.build(result.model, display_cells(
+        result.model, options.mesh_cells, options.mesh_per_lattice_cell))
+    assert len(positions) < len(mesh.rest_positions())  # some of the sheet has burnt away
+    np.testing.assert_array_equal(used, np.arange(len(positions)))  # and is not logged
+    # The grid lines drawn at the end are the live top structural springs, no more.
+    table = store.reader("step", contents="/lattice/springs").to_arrow_table()
+    strips = table.slice(table.num_rows - 1).to_pylist()[0][
+        "/lattice/springs:LineStrips3D:strips"]
+    drawn = {tuple(sorted((tuple(np.round(a, 5)), tuple(np.round(b, 5)))))
+             for strip in strips for a, b in zip(strip[:-1], strip[1:], strict=True)}
+    lattice = result.model.lattice
+    x = result.state.lattice.positions.astype(np.float32).astype(np.float64)
+    live = ((lattice.kind == STRUCTURAL) & (lattice.springs[:, 0] >= lattice.couples)
+            & (result.state.lattice.spring_weight >= LIVE_SPRING))
+    assert 0 < live.sum() < ((lattice.kind == STRUCTURAL)
+                             & (lattice.springs[:, 0] >= lattice.couples)).sum()
+    expected = {tuple(sorted((tuple(np.round(x[i], 5)), tuple(np.round(x[j], 5)))))
+                for i, j in lattice.springs[live]}
+    assert drawn == expected
 
 
 @pytest.mark.skipif(not Path("/proc/self").exists(), reason="needs /proc, where no file can go")

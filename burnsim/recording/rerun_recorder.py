@@ -9,10 +9,11 @@ Entities (stable; the README documents them):
   whole history of the front, so more often would only grow the file).
 - ``/sheet/mesh`` — the sheet mesh with per-vertex colours, burnt blocks
   removed; positions every frame when a lattice deforms it, else once.
-- ``/lattice/vertices`` and ``/lattice/springs`` — control vertices (bottom
-  layer blue, top red) and the top layer's structural springs, every frame,
-  when the scene has a lattice; only material that is left (springs with at
-  least half their stiffness, and the vertices they hold).
+- ``/lattice/vertices`` and ``/lattice/springs`` — the bottom layer's control
+  vertices (blue points) and the top layer as red grid lines along its
+  structural springs, every frame, when the scene has a lattice; only material
+  that is left (springs with at least half their stiffness, and the vertices
+  they hold).
 - ``/fire/particles`` — live fire particles (radius and colour by
   temperature), every frame, when the scene has particles.
 - ``/metrics/<name>`` — every scalar metric, every frame.
@@ -33,13 +34,14 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import uuid
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from burnsim.appearance import DisplayMesh
+from burnsim.appearance import DisplayMesh, display_cells
 from burnsim.cells import STATE_NAMES
 from burnsim.config import Experiment
 from burnsim.errors import BurnsimError
@@ -108,6 +110,46 @@ def blueprint() -> rrb.Blueprint:
     )
 
 
+def grid_lines(lattice) -> tuple[np.ndarray, np.ndarray]:
+    """The top layer's structural springs as polylines: each row, then each column.
+
+    Returns ``points`` (L,) int64, top-layer vertex indices in drawing order, and
+    ``springs`` (L - 1,) int64, the structural spring from ``points[i]`` to
+    ``points[i + 1]``, or -1 where one line ends and the next begins.
+    """
+    per_layer = (lattice.nx + 1) * (lattice.ny + 1)
+    top = per_layer + np.arange(per_layer).reshape(lattice.ny + 1, lattice.nx + 1)
+    points = np.concatenate([top.ravel(), top.T.ravel()])
+    structural = np.flatnonzero((lattice.kind == STRUCTURAL)
+                                & (lattice.springs[:, 0] >= per_layer))
+    ends = np.sort(lattice.springs[structural], axis=1)
+    keys = ends[:, 0] * (2 * per_layer) + ends[:, 1]
+    order = np.argsort(keys)
+    pairs = np.sort(np.stack([points[:-1], points[1:]], axis=1), axis=1)
+    wanted = pairs[:, 0] * (2 * per_layer) + pairs[:, 1]
+    found = np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)
+    springs = np.where(keys[order][found] == wanted, structural[order][found], -1)
+    return points, springs
+
+
+#: Namespace of the blueprint's container and view ids.
+BLUEPRINT_NAMESPACE = uuid.uuid5(uuid.NAMESPACE_URL, "https://burnsim/blueprint")
+
+
+def with_stable_ids(layout: rrb.Blueprint, experiment: str) -> rrb.Blueprint:
+    """The layout with every container and view id derived from the experiment and the
+    item's place in the tree (Rerun draws them at random), so that two runs of one
+    config write the same blueprint."""
+    def visit(item, path: str) -> None:
+        item.id = uuid.uuid5(BLUEPRINT_NAMESPACE, f"{experiment}/{path}")
+        for index, child in enumerate(getattr(item, "contents", None) or []):
+            if hasattr(child, "id"):
+                visit(child, f"{path}/{index}")
+
+    visit(layout.root_container, "root")
+    return layout
+
+
 #: Numbers the partial files of the recorders of one process.
 _PARTIALS = itertools.count()
 
@@ -126,7 +168,8 @@ class RerunRecorder(Recorder):
         self.options = config.recording
         self.stream: rr.RecordingStream | None = None
         self.mesh: DisplayMesh | None = None
-        self._last_triangles: np.ndarray | None = None
+        self._kept_vertices: np.ndarray | None = None  # (K,) mesh vertices logged
+        self._kept_triangle_count = 0
         self._next_ignition_log = 0.0
         self._last_state: tuple[Model, State] | None = None
         self._ignition_logged_step: int | None = None
@@ -146,7 +189,8 @@ class RerunRecorder(Recorder):
                                     f"{run.config_hash}", batcher_config=batching)
         stream.set_log_time_enabled(False)
         try:
-            layout = comparison_blueprint() if len(sheets(model)) > 1 else blueprint()
+            layout = with_stable_ids(comparison_blueprint() if len(sheets(model)) > 1
+                                     else blueprint(), run.experiment)
             stream.save(self.partial, default_blueprint=layout)
         except Exception as exc:  # rerun raises its own error types for unwritable paths
             self.partial.unlink(missing_ok=True)
@@ -165,7 +209,8 @@ class RerunRecorder(Recorder):
                 [rr.AnnotationInfo(id=k, label=name, color=STATE_COLOURS[k])
                  for k, name in STATE_NAMES.items()]), static=True)
         if self.options.mesh:
-            self.mesh = DisplayMesh.build(model, self.options.mesh_cells)
+            self.mesh = DisplayMesh.build(model, display_cells(
+                model, self.options.mesh_cells, self.options.mesh_per_lattice_cell))
             # Static data shadows temporal data of the same component in Rerun: only what
             # never changes (a flat sheet's positions) is static; triangles are per frame.
             if model.lattice is None:
@@ -173,10 +218,7 @@ class RerunRecorder(Recorder):
                     vertex_positions=self.mesh.rest_positions()), static=True)
         self._sheets = sheets(model)
         if model.lattice is not None:
-            lattice = model.lattice
-            top = lattice.springs[:, 0] >= lattice.couples
-            self._drawn_index = np.flatnonzero((lattice.kind == STRUCTURAL) & top)
-            self._drawn_springs = lattice.springs[self._drawn_index]
+            self._strip_points, self._strip_springs = grid_lines(model.lattice)
 
     def frame(self, model: Model, state: State, metrics: dict[str, float]) -> None:
         stream = self.stream
@@ -191,21 +233,27 @@ class RerunRecorder(Recorder):
         if self.mesh is not None:
             triangles = self.mesh.kept_triangles(model, state)
             # Burnt blocks never come back, so the kept set changes iff its size does.
-            changed = (self._last_triangles is None
-                       or triangles.shape != self._last_triangles.shape)
-            colours = self.mesh.vertex_colours(model, state)
+            changed = (self._kept_vertices is None
+                       or len(triangles) != self._kept_triangle_count)
+            if changed:
+                self._kept_triangle_count = len(triangles)
+                if model.lattice is None:  # the static positions hold every vertex
+                    self._kept_vertices = np.arange(len(self.mesh.rest_positions()))
+                else:  # only the vertices the kept triangles use are logged from now on
+                    self._kept_vertices, local = np.unique(triangles, return_inverse=True)
+                    triangles = local.reshape(-1, 3).astype(np.uint32)
+            kept = self._kept_vertices
+            colours = self.mesh.vertex_colours(model, state)[kept]
             for prefix, which in self._sheets:
                 lattice = getattr(state, which)
-                if len(triangles) == 0:  # all burnt: the viewer refuses a mesh of no triangles
+                if self._kept_triangle_count == 0:  # the viewer refuses a mesh of no triangles
                     if changed:
                         stream.log(f"{prefix}/sheet/mesh", rr.Clear(recursive=False))
                     continue
                 stream.log(f"{prefix}/sheet/mesh", rr.Mesh3D.from_fields(
-                    vertex_positions=(self._sheet_positions(model, lattice.positions, triangles)
+                    vertex_positions=(self.mesh.positions(model, lattice.positions)[kept]
                                       if lattice is not None else None),
                     vertex_colors=colours, triangle_indices=triangles if changed else None))
-            if changed:
-                self._last_triangles = triangles
         if model.lattice is not None:
             for prefix, which in self._sheets:
                 self._log_lattice(model, prefix, getattr(state, which))
@@ -217,30 +265,24 @@ class RerunRecorder(Recorder):
                 self._send_metrics()
         self._last_state = (model, state)
 
-    def _sheet_positions(self, model: Model, lattice: np.ndarray,
-                         triangles: np.ndarray) -> np.ndarray:
-        """Mesh vertex positions; those no kept triangle uses (burnt pieces that fell or
-        blew away) sit at the sheet's centre, so the viewer frames the sheet that is left."""
-        positions = self.mesh.positions(model, lattice)
-        used = np.zeros(len(positions), bool)
-        used[triangles.ravel()] = True
-        positions[~used] = positions[used].mean(axis=0)
-        return positions
-
     def _log_lattice(self, model: Model, prefix: str, lattice: LatticeState) -> None:
-        """Control vertices (coloured by layer) and the top layer's structural springs,
-        of the material that is left (burnt-away pieces fall or blow out of the view)."""
+        """The bottom layer's control vertices (blue points) and the top layer as red grid
+        lines along its structural springs, of the material that is left (burnt-away
+        pieces fall or blow out of the view). The lines hold the top vertices, so they
+        are not logged twice."""
         x = lattice.positions.astype(np.float32)
-        half = len(x) // 2
-        colours = np.repeat(np.array([[90, 140, 255], [255, 80, 60]], np.uint8), half, axis=0)
         live = lattice.spring_weight >= LIVE_SPRING
         held = np.zeros(len(x), bool)
         held[model.lattice.springs[live].ravel()] = True
+        bottom = held[:model.lattice.couples]
         self.stream.log(f"{prefix}/lattice/vertices", rr.Points3D(
-            x[held], colors=colours[held], radii=0.0015))
-        drawn = self._drawn_springs[live[self._drawn_index]]
+            x[:model.lattice.couples][bottom], colors=(90, 140, 255), radii=0.0015))
+        # The grid lines, broken where a spring has burnt.
+        cut = self._strip_springs < 0
+        cut[~cut] = ~live[self._strip_springs[~cut]]
+        strips = np.split(x[self._strip_points], np.flatnonzero(cut) + 1)
         self.stream.log(f"{prefix}/lattice/springs", rr.LineStrips3D(
-            x[drawn], colors=(200, 200, 200), radii=0.0005))
+            strips, colors=(235, 120, 100), radii=0.0004))
 
     def _log_particles(self, model: Model, state: State) -> None:
         """Live particles, coloured from deep red (ambient) to yellow-white (birth)."""
