@@ -1,7 +1,8 @@
 """Heat (eq. 2) and pyrolysis (eq. 3) received by the control vertices during a step.
 
-Both are sums over the sources and the vertices, evaluated as one distance
-matrix (``scipy.spatial.distance.cdist``): cost grows with sources x
+Both are sums over the sources and the vertices, evaluated as distance
+matrices (``scipy.spatial.distance.cdist``) over blocks of sources, so memory
+stays bounded (``BLOCK_PAIRS`` pairs at a time): cost grows with sources x
 vertices. :func:`bin_sources` makes them cheaper: sources in one cube of
 side ``s`` act as one, of their summed strength at their strength-weighted
 centre. A cluster of size ``s`` seen from ``d + dmin`` changes a ``1 / r^2``
@@ -15,6 +16,20 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.distance import cdist
 
+#: Vertex-source pairs held at once (float64 distances: 32 MiB per block).
+BLOCK_PAIRS = 2**22
+
+
+def _blockwise(vertices: np.ndarray, sources: np.ndarray, weights: np.ndarray,
+               falloff) -> np.ndarray:
+    """``sum_s falloff(d_vs) w_s`` per vertex (V,), over blocks of sources."""
+    total = np.zeros(len(vertices))
+    block = max(1, BLOCK_PAIRS // max(1, len(vertices)))
+    for first in range(0, len(sources), block):
+        last = first + block
+        total += falloff(cdist(vertices, sources[first:last])) @ weights[first:last]
+    return total
+
 
 def heat_received(sources: np.ndarray, temperature: np.ndarray, vertices: np.ndarray,
                   Ct: float, dmin: float, dt: float) -> np.ndarray:
@@ -25,8 +40,8 @@ def heat_received(sources: np.ndarray, temperature: np.ndarray, vertices: np.nda
     """
     if len(sources) == 0:
         return np.zeros(len(vertices))
-    falloff = 1.0 / (4.0 * np.pi * (cdist(vertices, sources) + dmin) ** 2)
-    return Ct * dt * (falloff @ temperature)
+    return Ct * dt * _blockwise(vertices, sources, temperature,
+                                lambda d: 1.0 / (4.0 * np.pi * (d + dmin) ** 2))
 
 
 def pyrolysis_received(ignitions: np.ndarray, vertices: np.ndarray, Cp: float, dmin: float,
@@ -40,9 +55,9 @@ def pyrolysis_received(ignitions: np.ndarray, vertices: np.ndarray, Cp: float, d
     """
     if len(ignitions) == 0:
         return np.zeros(len(vertices))
-    distance = np.maximum(cdist(vertices, ignitions), dmin)
-    weight = np.ones(len(ignitions)) if count is None else count
-    return Cp * dt * ((1.0 / distance) @ weight)
+    weight = np.ones(len(ignitions)) if count is None else np.asarray(count, float)
+    return Cp * dt * _blockwise(vertices, ignitions, weight,
+                                lambda d: 1.0 / np.maximum(d, dmin))
 
 
 def bin_sources(points: np.ndarray, strength: np.ndarray,

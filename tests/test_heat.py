@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from burnsim import heat
 from burnsim.heat import bin_sources, heat_received, pyrolysis_received
 
 DMIN = 0.005
@@ -58,3 +59,17 @@ def test_binning_dense_sources_merges_many():
     merged, strength = bin_sources(sources, np.ones(len(sources)), 0.005)
     assert len(merged) <= len(sources) / 3
     assert strength.sum() == len(sources)
+
+
+def test_sums_over_blocks_of_sources_equal_the_whole_sum(monkeypatch):
+    """Memory stays bounded by summing over blocks of sources; the sums do not change."""
+    rng = np.random.default_rng(3)
+    vertices, sources = rng.random((40, 3)), rng.random((1000, 3))
+    temperature = 300 + 900 * rng.random(1000)
+    whole = (heat.heat_received(sources, temperature, vertices, 0.1, 0.02, 0.03),
+             heat.pyrolysis_received(sources, vertices, 1.0, 0.02, 0.03))
+    monkeypatch.setattr(heat, "BLOCK_PAIRS", 40 * 7)  # 7 sources a block, the last partial
+    blocked = (heat.heat_received(sources, temperature, vertices, 0.1, 0.02, 0.03),
+               heat.pyrolysis_received(sources, vertices, 1.0, 0.02, 0.03))
+    for a, b in zip(whole, blocked, strict=True):
+        np.testing.assert_allclose(b, a, rtol=1e-12)

@@ -316,7 +316,8 @@ def test_a_run_that_blows_up_stops_with_where_and_when_and_keeps_its_recording(t
 
     monkeypatch.setattr(simulate_module, "step", blowing_up)
     out = tmp_path / "blown.rrd"
-    done = CliRunner().invoke(app, ["run", "paper", "--out", str(out), "--steps", "60",
+    out.write_bytes(b"an older file")  # replaced only by a whole recording
+    done = CliRunner().invoke(app, ["run", "paper", "--out", str(out), "--force", "--steps", "60",
                                     "--set", "sheet.cells=32", "--set", "lattice.nx=8",
                                     "--set", "lattice.ny=8"])
     assert done.exit_code == 3, done.output
