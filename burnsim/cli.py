@@ -174,6 +174,7 @@ def run(
 
     try:
         config = load_experiment(experiment, set_ or [], seed=seed, steps=steps)
+        check_inputs(config, experiment)
     except BurnsimError as exc:
         raise fail(str(exc)) from None
     recorder = None

@@ -15,10 +15,6 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-#: Largest memory, in bytes, that the per-cell arrays of one run may take.
-MEMORY_LIMIT_BYTES = 4 * 2**30
-#: Bytes of simulation arrays per cell (arrival times, seeds, speeds, centres, states).
-BYTES_PER_CELL = 96
 #: Most cells the front may cross in one step before the in-step relaxation gets costly.
 MAX_CELLS_PER_STEP = 8.0
 
@@ -404,12 +400,6 @@ class Experiment(Strict):
             raise ValueError(
                 f"dt = {self.dt} s lets the front cross {cells_per_step:.1f} cells per step; "
                 f"at most {MAX_CELLS_PER_STEP:g} allowed: dt <= {dt_max:.4g} s for this V0 and N"
-            )
-        needed = BYTES_PER_CELL * (self.sheet.cells + 4) ** 2
-        if needed > MEMORY_LIMIT_BYTES:
-            raise ValueError(
-                f"sheet.cells = {self.sheet.cells} needs about {needed / 2**30:.1f} GiB, "
-                f"more than the {MEMORY_LIMIT_BYTES / 2**30:.0f} GiB limit"
             )
         if self.lattice is not None:
             self._check_lattice(self.lattice)

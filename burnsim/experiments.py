@@ -204,13 +204,18 @@ def _replace(raw: dict[str, Any], origins: dict[str, str], option: str, value: A
 
 
 def check_inputs(config: Experiment, source: str) -> None:
-    """What a run reads besides its config (mask images): a ConfigError naming the
-    field for any it cannot read, so that ``validate`` refuses what ``run`` would."""
+    """What a run needs besides a valid config: the mask images it reads, and the memory
+    it will take on this machine. A ConfigError naming the field for each problem, so
+    that ``validate`` refuses what ``run`` would."""
     from burnsim.errors import BurnsimError
     from burnsim.ignition import load_mask
+    from burnsim.resources import memory_problem
 
     cells = config.sheet.cells
     problems = []
+    memory = memory_problem(config)
+    if memory is not None:
+        problems.append(f"sheet.cells: {memory}")
     for k, mask in enumerate(config.ignition.masks):
         try:
             load_mask(mask.path, cells, cells, mask.threshold)

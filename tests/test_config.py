@@ -104,7 +104,6 @@ def test_every_error_is_reported_at_once():
         (lambda r: r["ignition"]["points"][0].update(x=1.5), "outside the sheet"),
         (lambda r: r.update(ignition={}), "at least one of points, lines or masks"),
         (lambda r: r.update(dt=0.9) or r["sheet"].update(cells=1024), "dt <="),
-        (lambda r: r.update(dt=0.001) or r["sheet"].update(cells=8000), "GiB"),
     ],
 )
 def test_inconsistent_fields_are_refused(change, expected):

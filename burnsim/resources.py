@@ -1,0 +1,76 @@
+"""What a run needs of the machine: an estimate of its peak memory, and what there is.
+
+The estimate is a sum of terms fitted to the peak resident memory of runs measured
+on a 2-core Linux machine (``burnsim`` imported and a few steps taken; the suite
+checks it within 20% on a few sizes):
+
+- the process itself (Python, NumPy, SciPy, pydantic): ``PROCESS_BYTES``;
+- per padded cell, ``(N + 4)^2`` of them: ``FLAT_BYTES_PER_CELL`` for a flat
+  sheet (front, speeds, states, grain), ``LATTICE_BYTES_PER_CELL`` when a lattice
+  deforms it (the cells' FFD weights, positions and normals besides);
+- the lattice, ``V`` vertices: the implicit solver's sparse LU grows as
+  ``IMPLICIT_BYTES_578 (V / 578)^1.21`` (578 vertices: a 16 x 16 lattice), the
+  other schemes' springs and buffers as ``OTHER_BYTES_PER_VERTEX V``;
+- fire particles: ``PARTICLE_BYTES`` for every slot of the pool (an upper
+  bound: a pool is written, and so resident, only as it fills).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from burnsim.config import Experiment
+
+PROCESS_BYTES = 80 * 2**20
+FLAT_BYTES_PER_CELL = 160
+LATTICE_BYTES_PER_CELL = 350
+IMPLICIT_BYTES_578 = 10.5 * 2**20
+IMPLICIT_GROWTH = 1.21
+OTHER_BYTES_PER_VERTEX = 6_500
+PARTICLE_BYTES = 80
+
+
+def estimated_peak_bytes(config: Experiment) -> float:
+    """Peak resident memory [bytes] of a run of ``config`` (see the module docstring)."""
+    padded = (config.sheet.cells + 4) ** 2
+    total = PROCESS_BYTES
+    lattice = config.lattice
+    if lattice is None:
+        total += FLAT_BYTES_PER_CELL * padded
+    else:
+        total += LATTICE_BYTES_PER_CELL * padded
+        vertices = 2 * (lattice.nx + 1) * (lattice.ny + 1)
+        if config.integrator.scheme == "implicit":
+            total += IMPLICIT_BYTES_578 * (vertices / 578) ** IMPLICIT_GROWTH
+        else:
+            total += OTHER_BYTES_PER_VERTEX * vertices
+    if config.particles is not None:
+        total += PARTICLE_BYTES * config.particles.capacity
+    return total
+
+
+def available_bytes() -> float | None:
+    """Memory this machine can give a new process [bytes]: ``MemAvailable`` from
+    ``/proc/meminfo`` on Linux, else None (not known: nothing is refused)."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return float(line.split()[1]) * 1024
+    except OSError:
+        return None
+    return None
+
+
+def memory_problem(config: Experiment) -> str | None:
+    """Why this machine cannot run ``config`` (its estimated peak memory does not fit in
+    what is available), or None."""
+    needed, free = estimated_peak_bytes(config), available_bytes()
+    if free is None or needed <= free:
+        return None
+    lattice = config.lattice
+    size = f"sheet.cells = {config.sheet.cells}" + (
+        f" with a {lattice.nx} x {lattice.ny} lattice ({config.integrator.scheme})"
+        if lattice is not None else "")
+    return (f"{size} needs about {needed / 2**30:.1f} GiB of memory, more than the "
+            f"{free / 2**30:.1f} GiB this machine has available; use fewer cells or a "
+            "coarser lattice")

@@ -1,0 +1,53 @@
+"""The memory a run will need: estimated within 20% of what runs take, and refused
+up front (by run and validate alike) when this machine has less available."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+from typer.testing import CliRunner
+
+from burnsim import resources
+from burnsim.cli import app
+from burnsim.experiments import load_experiment
+
+MEASURE = """
+import resource, sys
+from burnsim.experiments import load_experiment
+from burnsim.simulate import simulate
+simulate(load_experiment(sys.argv[1], sys.argv[2:], steps=3))
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
+"""
+
+
+@pytest.mark.parametrize(("name", "overrides"), [
+    ("spread-circle", ["sheet.cells=1024"]),
+    ("paper", ["sheet.cells=512"]),
+    ("paper", ["lattice.nx=48", "lattice.ny=48"]),
+])
+def test_the_estimate_is_within_20_percent_of_the_peak(name, overrides):
+    done = subprocess.run([sys.executable, "-c", MEASURE, name, *overrides],
+                          capture_output=True, text=True, timeout=300,
+                          env=dict(os.environ, CI="1"))
+    assert done.returncode == 0, done.stderr
+    peak = float(done.stdout.split()[-1])
+    estimate = resources.estimated_peak_bytes(load_experiment(name, overrides))
+    assert abs(estimate - peak) <= 0.2 * peak, (estimate / 2**20, peak / 2**20)
+
+
+def test_a_run_this_machine_cannot_hold_is_refused_by_run_and_validate(tmp_path,
+                                                                       monkeypatch):
+    monkeypatch.setattr(resources, "available_bytes", lambda: 2.0 * 2**30)
+    config = tmp_path / "big.toml"
+    config.write_text(
+        'name = "big"\nduration = 1.0\ndt = 0.001\n[sheet]\nside = 1.0\ncells = 4096\n'
+        '[sheet.material]\nV0 = 1.0\n[[ignition.points]]\nx = 0.5\ny = 0.5\n')
+    for command in (["run", str(config), "--no-record"], ["validate", str(config)]):
+        done = CliRunner().invoke(app, command)
+        assert done.exit_code == 2, done.output
+        assert "sheet.cells" in done.stderr and "GiB of memory" in done.stderr
+        assert "2.0 GiB this machine has available" in done.stderr
+        assert "Traceback" not in done.output
+    monkeypatch.setattr(resources, "available_bytes", lambda: 64.0 * 2**30)
+    assert CliRunner().invoke(app, ["validate", str(config)]).exit_code == 0
