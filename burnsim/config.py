@@ -216,6 +216,11 @@ class Lattice(Strict):
     stretch_limit: float | None = Field(
         None, gt=0.0, le=10.0,
         description="Provot's deformation constraint: largest spring strain [1], off if unset")
+    stretch_passes: int = Field(
+        4, ge=1, le=1000,
+        description="most Jacobi passes of Provot's projection per step [1], range [1, 1000]: "
+                    "a pass ends early once no spring is past the limit; violent forces (a "
+                    "storm, an impulsive start) need more to hold it")
     residual_mass: float = Field(
         0.05, gt=0.0, le=1.0,
         description="share of an area's mass left once it has burnt (ash) [1], range (0, 1]")
@@ -407,6 +412,12 @@ class Experiment(Strict):
 
     def _check_lattice(self, lattice: Lattice) -> None:
         cells = self.sheet.cells
+        ground = self.environment.ground
+        if ground is not None and ground > -0.5 * lattice.thickness + 1e-12:
+            raise ValueError(
+                f"environment.ground = {ground} m lies above the sheet's bottom face "
+                f"(z = {-0.5 * lattice.thickness:g} m): the table must be below the sheet, "
+                "ground <= -lattice.thickness / 2")
         if lattice.nx > cells or lattice.ny > cells:
             raise ValueError(
                 f"lattice.nx = {lattice.nx}, lattice.ny = {lattice.ny}: the lattice may not be "

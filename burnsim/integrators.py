@@ -48,6 +48,7 @@ class Dynamics:
         stiffness: (S,) float64 [N/m], weakened where material burnt away.
         ground: height of the ground plane [m] or None.
         stretch_limit: Provot's largest strain, or None.
+        stretch_passes: most Jacobi passes of its projection per step.
         live_springs: (S,) bool, springs that still have material (the stretch limit
             holds them only; burnt springs are gone, not constraints).
         drag_blocks: (V, 3, 3) [kg/s] ``-dF/dv`` of the outer forces (the wind's drag),
@@ -62,6 +63,7 @@ class Dynamics:
     stiffness: np.ndarray
     ground: float | None = None
     stretch_limit: float | None = None
+    stretch_passes: int = 4
     live_springs: np.ndarray | None = None
     drag_blocks: np.ndarray | None = None
 
@@ -90,7 +92,7 @@ def _constrain(x, v, dyn, h):
     if dyn.stretch_limit is not None:
         live = dyn.live_springs if dyn.live_springs is not None else slice(None)
         limit_stretch(x, dyn.springs[live], dyn.rest_length[live], dyn.stretch_limit,
-                      dyn.inverse_mass)
+                      dyn.inverse_mass, passes=dyn.stretch_passes)
     ground_contact(x, dyn.ground)
     v += (x - x_before) / h
     faster = np.linalg.norm(v, axis=1)

@@ -47,7 +47,7 @@ class Physics:
         heat_bin: side of the cubes heat sources are merged in [m], None for exact sums.
         buoyancy: upward force per heat rate.
         residual_mass [1], weakening_time [s]: burning material.
-        stretch_limit: Provot's largest strain or None.
+        stretch_limit: Provot's largest strain or None; stretch_passes: its most passes.
         gravity: (3,) [m/s^2]; ground: plane height [m] or None.
         wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s], drag.
         scheme, substeps, max_substeps, iterations, tolerance, max_iterations,
@@ -70,6 +70,7 @@ class Physics:
     residual_mass: float
     weakening_time: float
     stretch_limit: float | None
+    stretch_passes: int
     gravity: np.ndarray
     ground: float | None
     wind: np.ndarray | None
@@ -97,7 +98,7 @@ class Physics:
             heat_bin=spec.heat_bin,
             buoyancy=spec.buoyancy,
             residual_mass=spec.residual_mass, weakening_time=spec.weakening_time,
-            stretch_limit=spec.stretch_limit,
+            stretch_limit=spec.stretch_limit, stretch_passes=spec.stretch_passes,
             gravity=np.array(env.gravity, dtype=float),
             ground=env.ground, wind=None if wind is None else np.array(wind.velocity, float),
             gust_amplitude=0.0 if wind is None else wind.gust_amplitude,

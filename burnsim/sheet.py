@@ -157,6 +157,7 @@ def dynamics(lattice: LatticeModel, ls: LatticeState) -> Dynamics:
                     springs=lattice.springs, rest_length=ls.rest_length,
                     stiffness=lattice.stiffness * ls.spring_weight,
                     ground=physics.ground, stretch_limit=physics.stretch_limit,
+                    stretch_passes=physics.stretch_passes,
                     live_springs=ls.spring_weight >= LIVE_SPRING)
 
 
