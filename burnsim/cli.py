@@ -144,10 +144,10 @@ def _progress_lines(total: int):
     return report
 
 
-def _progress_bar(total: int):
+def _progress_bar(total: int, unit: str = "step"):
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-    bar = Progress(TextColumn("step {task.completed}/{task.total}"), BarColumn(),
+    bar = Progress(TextColumn(unit + " {task.completed}/{task.total}"), BarColumn(),
                    TimeRemainingColumn(), transient=True)
     task = bar.add_task("run", total=total)
     return bar, lambda k, _total: bar.update(task, completed=k)
@@ -349,6 +349,87 @@ def bench_particles() -> None:
                "binned: exact within 6 cm, 3 cm cubes beyond")
     typer.echo(bench.format_table(["particles", "exact ms/step", "binned ms/step",
                                    "binned max error"], rows))
+
+
+@app.command()
+def sweep(
+    experiment: Annotated[str, typer.Argument(help="experiment name or TOML file")],
+    grid: Annotated[list[str], typer.Option(
+        metavar="dotted.path=v1,v2,...", help="values of one field (repeatable: the product "
+        "of the grids runs)")],
+    repeat: Annotated[int, typer.Option(help="runs per grid point, seeds seed, seed+1, ...")] = 1,
+    out: Annotated[Path, typer.Option(help="folder of the recordings and results.csv")] = (
+        Path("runs/sweep")),
+    workers: Annotated[int | None, typer.Option(
+        help="local processes (default: the cores)")] = None,
+    scheduler: Annotated[str | None, typer.Option(
+        metavar="tcp://host:port", help="run on this Dask scheduler instead (burnsim[cluster]); "
+        "its workers must see --out")] = None,
+    verbose: Verbose = False,
+) -> None:
+    """Run every combination of the grids, each to its own recording, into one results
+    table (results.csv: overrides, seed, wall time, steps/s, final metrics, recording) and
+    one overlay recording of every run's metrics (sweep.rrd)."""
+    rerun_logs(verbose)
+    from burnsim.sweep import execute, plan
+
+    if workers is not None and workers < 1:
+        raise fail(f"--workers {workers}: must be at least 1")
+    if workers is not None and scheduler is not None:
+        raise fail("--workers and --scheduler: give one or the other (a cluster's workers "
+                   "are its own)")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        variants = plan(experiment, grid, repeat, out.resolve())
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    except OSError as exc:
+        raise fail(f"cannot create {out}: {exc.strerror}") from None
+    typer.echo(f"{len(variants)} runs of {experiment} into {out}", err=True)
+    bar = None
+    if sys.stderr.isatty():
+        bar, advance = _progress_bar(len(variants), "run")
+        bar.start()
+    rows, interrupted = [], False
+    try:
+        for row in execute(variants, workers, scheduler):
+            rows.append(row)
+            if bar is not None:
+                advance(len(rows), len(variants))
+            status = f"failed: {row.error}" if row.error else f"{row.wall_time:.1f} s"
+            if bar is None or row.error:
+                typer.echo(f"run {len(rows)}/{len(variants)} done (run {row.variant.index}: "
+                           f"{', '.join(row.variant.overrides)}; {status})", err=True)
+    except KeyboardInterrupt:
+        interrupted = True
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    finally:
+        if bar is not None:
+            bar.stop()
+    if rows:
+        _write_sweep(rows, out, experiment)
+    if interrupted:
+        typer.echo(f"interrupted: {len(rows)} of {len(variants)} runs finished, the rest "
+                   "cancelled", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED)
+    failed = [row for row in rows if row.error]
+    typer.echo(f"results: {out / 'results.csv'}\nopen every run: rerun {out}/*.rrd\n"
+               f"their metrics overlaid: rerun {out / 'sweep.rrd'}")
+    if failed:
+        typer.echo(f"{len(failed)} of {len(rows)} runs failed (see the error column)", err=True)
+        raise typer.Exit(EXIT_DIFFERENT)
+
+
+def _write_sweep(rows, out: Path, experiment: str) -> None:
+    from burnsim.recording.overlay import write_overlay
+    from burnsim.sweep import write_table
+
+    write_table(rows, out / "results.csv")
+    done = sorted((row for row in rows if not row.error), key=lambda r: r.variant.index)
+    write_overlay(out / "sweep.rrd", Path(experiment).stem, [
+        (", ".join(row.variant.overrides) + f" (seed {row.variant.seed})", row.times,
+         row.series) for row in done])
 
 
 @app.command()

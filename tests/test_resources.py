@@ -4,6 +4,7 @@ up front (by run and validate alike) when this machine has less available."""
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -12,15 +13,19 @@ from burnsim import resources
 from burnsim.cli import app
 from burnsim.experiments import load_experiment
 
+# The peak of this process alone: VmHWM starts afresh at exec (ru_maxrss would carry
+# the parent's high-water mark over).
 MEASURE = """
-import resource, sys
+import sys
 from burnsim.experiments import load_experiment
 from burnsim.simulate import simulate
 simulate(load_experiment(sys.argv[1], sys.argv[2:], steps=3))
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
+status = open("/proc/self/status").read().split("VmHWM:")[1]
+print(int(status.split()[0]) * 1024)
 """
 
 
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads VmHWM (Linux)")
 @pytest.mark.parametrize(("name", "overrides"), [
     ("spread-circle", ["sheet.cells=1024"]),
     ("paper", ["sheet.cells=512"]),
