@@ -292,7 +292,9 @@ class Particles(Strict):
     capacity: int = Field(
         10_000, ge=1, le=1_000_000, description="pool size [1], range [1, 1e6]")
     emission_rate: float = Field(
-        2.0, gt=0.0, le=1e4, description="particles per burning cell per second [1/s]")
+        2.0, gt=0.0, le=1e4,
+        description="particles per burning cell per second [1/s], for a cell at N = 128; a "
+                    "cell of another size emits in proportion to its area")
     lifetime: float = Field(1.5, gt=0.0, le=100.0, description="longest life [s]")
     temperature: float = Field(1400.0, gt=0.0, le=1e5, description="temperature at birth [K]")
     ambient: float = Field(293.0, gt=0.0, le=1e4, description="air temperature [K]")

@@ -3,7 +3,8 @@
 A fixed-capacity pool of arrays; slots are reused, never reallocated. Each
 step:
 
-- *emit*: burning cells emit ``Poisson(rate * burning * dt)`` particles (seeded),
+- *emit*: burning cells emit ``Poisson(rate * share * burning * dt)`` particles
+  (seeded; ``share`` a cell's area over that of a cell at N = 128),
   each from a random burning cell's top face, with seeded jitter in position
   (half a cell) and velocity; emission stops when the pool is full;
 - *move*: buoyancy ``b (T - T_amb) / T_amb`` against gravity, drag
@@ -72,9 +73,14 @@ class Particles:
 
 
 def emit(pool: Particles, spec: ParticleModel, centres: np.ndarray, normals: np.ndarray,
-         spacing: float, dt: float, rng: np.random.Generator) -> None:
-    """Emit from the burning cells (centres, normals: (K, 3)) into free slots."""
-    expected = spec.emission_rate * len(centres) * dt
+         spacing: float, dt: float, rng: np.random.Generator, cell_share: float = 1.0) -> None:
+    """Emit from the burning cells (centres, normals: (K, 3)) into free slots.
+
+    Each cell emits ``emission_rate * cell_share`` per second, ``cell_share`` its area
+    over that of a cell at N = 128 (:meth:`burnsim.grid.Grid.paper_cell_share`), so a
+    scene's flames do not depend on its resolution.
+    """
+    expected = spec.emission_rate * cell_share * len(centres) * dt
     count = int(rng.poisson(expected)) if len(centres) else 0
     free = np.flatnonzero(~pool.alive)[:count]
     pool.emitted = int(free.size)

@@ -45,7 +45,8 @@ def flames(model: Model, state: State, dt: float) -> None:
     centres, normals = sheet.burning_geometry(model, state)
     if model.lattice is not None:
         centres = centres + 0.5 * model.lattice.physics.thickness * normals
-    particles.emit(pool, spec, centres, normals, model.grid.spacing, dt, state.rng)
+    particles.emit(pool, spec, centres, normals, model.grid.spacing, dt, state.rng,
+                   model.grid.paper_cell_share())
     particles.move(pool, spec, model.gravity, model.wind, dt)
     particles.cool(pool, spec, dt)
 

@@ -139,3 +139,23 @@ def wait_for_address(path, timeout=60.0):
                 pass
         time.sleep(0.2)
     raise AssertionError("the Dask scheduler did not start")
+
+
+def test_ctrl_c_cancels_the_pending_runs_and_keeps_the_finished_ones(tmp_path):
+    import signal
+
+    sweep_process = subprocess.Popen(
+        [sys.executable, "-m", "burnsim.cli", "sweep", "spread-circle", "--grid",
+         "sheet.cells=512,513,514,515", "--grid", "dt=0.01", "--out", str(tmp_path),
+         "--workers", "1"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ, CI="1"))
+    for line in sweep_process.stderr:  # the first run has finished: interrupt the second
+        if line.startswith("run 1/4 done"):
+            sweep_process.send_signal(signal.SIGINT)
+            break
+    _, stderr = sweep_process.communicate(timeout=120)
+    assert sweep_process.returncode == 130, stderr
+    assert "interrupted" in stderr and "the rest cancelled" in stderr
+    rows = read_table(tmp_path)
+    assert 1 <= len(rows) < 4 and all(r["error"] == "" for r in rows)
+    assert not (tmp_path / "spread-circle-3.rrd").exists()  # never started
