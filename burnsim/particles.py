@@ -6,7 +6,8 @@ step:
 - *emit*: burning cells emit ``Poisson(rate * share * burning * dt)`` particles
   (seeded; ``share`` a cell's area over that of a cell at N = 128),
   each from a random burning cell's top face, with seeded jitter in position
-  (half a cell) and velocity; emission stops when the pool is full;
+  (half a cell) and velocity, born at a uniform moment within the step (so one
+  step's particles do not move as a band); emission stops when the pool is full;
 - *move*: buoyancy ``b (T - T_amb) / T_amb`` against gravity, drag
   ``-k (v - w)`` toward the wind ``w``; semi-implicit Euler;
 - *cool*: ``T = T_amb + (T - T_amb) exp(-c dt)``; a particle dies when its age
@@ -89,11 +90,16 @@ def emit(pool: Particles, spec: ParticleModel, centres: np.ndarray, normals: np.
     source = rng.integers(0, len(centres), free.size)
     spread = rng.uniform(-0.5, 0.5, (free.size, 3)) * spacing
     spread -= np.sum(spread * normals[source], axis=1, keepdims=True) * normals[source]
-    pool.position[free] = centres[source] + spread
-    pool.velocity[free] = (spec.initial_speed * normals[source]
-                           + spec.jitter * rng.standard_normal((free.size, 3)))
-    pool.temperature[free] = spec.temperature
-    pool.age[free] = 0.0
+    velocity = (spec.initial_speed * normals[source]
+                + spec.jitter * rng.standard_normal((free.size, 3)))
+    # Born at a uniform moment within the step, not all at its start: otherwise the
+    # particles of one step rise and cool together, in bands a step apart.
+    age = rng.uniform(0.0, dt, free.size)
+    pool.position[free] = centres[source] + spread + age[:, None] * velocity
+    pool.velocity[free] = velocity
+    pool.temperature[free] = spec.ambient + (spec.temperature - spec.ambient) * np.exp(
+        -spec.cooling * age)
+    pool.age[free] = age
     pool.alive[free] = True
 
 

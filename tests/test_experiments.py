@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from burnsim import simulate
-from burnsim.experiments import experiment_names
+from burnsim.experiments import experiment_names, load_experiment
 
 
 @pytest.mark.parametrize("name", experiment_names())
@@ -23,6 +23,19 @@ def test_experiment_runs_finite(name, small_config):
     assert all(((f >= 0) & (f <= 1)).all() for f in fractions)
     np.testing.assert_allclose(fractions[0] + fractions[1], fractions[2])
     assert (np.diff(result.metrics["ignited_fraction"]) >= 0).all()  # fire never un-burns
+
+
+@pytest.mark.parametrize("name", experiment_names())
+def test_every_lattice_scene_runs_the_whole_model(name):
+    """Flames as particles heat the lattice (eq. 2), pyrolysis turns its couples (eq. 3,
+    beta > 0), the hot sheet rises (eq. 11) and gravity pulls at 9.81 m/s^2."""
+    config = load_experiment(name)
+    if config.lattice is None:
+        pytest.skip("a flat sheet: no lattice, nothing to heat")
+    assert config.particles is not None
+    assert config.lattice.alpha > 0 and config.lattice.beta > 0 and config.lattice.Cp > 0
+    assert config.lattice.buoyancy > 0
+    assert np.linalg.norm(config.environment.gravity) == pytest.approx(9.81)
 
 
 def test_a_wheel_ships_the_experiments_and_runs_them(tmp_path):

@@ -118,15 +118,16 @@ def test_comparison_run_prints_the_table():
 
 
 def test_both_models_burn_the_same_sheet_to_a_similar_end_ours_no_faster_than_flat():
-    """Without the slope term (Cv = 0) only the sheets' geometry can change the fire: the
-    curled and the folded sheets burn alike, and ours is nowhere ahead of the flat sheet
+    """Without the slope term (Cv = 0) only the sheets' geometry can change the fire: ours
+    burns as the flat sheet does (within 5%), Melek's stretched one a little less (within
+    15%), and ours is nowhere ahead of the flat sheet
     beyond the front solver's error (a compressed edge is never taken shorter than at
     rest; Melek's sheet, torn between its chains, is not a surface the solver can hold
     to that)."""
     def run(model, alpha=None):
         sets = [f'lattice.model="{model}"', "sheet.material.Cv=0.0"]
         if alpha is not None:
-            sets.append(f"lattice.alpha={alpha}")
+            sets += [f"lattice.alpha={alpha}", f"lattice.beta={alpha}"]
         config = load_experiment("melek-vs-ours", ["sheet.cells=48", "lattice.nx=8",
                                                    "lattice.ny=8", *sets], steps=360)
         result = simulate(config)
@@ -142,5 +143,6 @@ def test_both_models_burn_the_same_sheet_to_a_similar_end_ours_no_faster_than_fl
     assert (ours[both] >= 0.99 * flat[both]).all()
     only = np.isfinite(ours) & np.isinf(flat)  # reached just before the end
     assert (ours[only] >= 0.99 * end).all()
-    assert ours_end == pytest.approx(theirs_end, rel=0.05)
-    assert ours_end > 0.9 * flat_end
+    assert ours_end == pytest.approx(flat_end, rel=0.05)
+    # Melek's overstretched sheet is larger, so the same fire covers less of it.
+    assert 0.85 * ours_end <= theirs_end <= ours_end

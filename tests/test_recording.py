@@ -17,8 +17,9 @@ from typer.testing import CliRunner
 
 from burnsim import simulate
 from burnsim.appearance import DisplayMesh, display_cells
+from burnsim.cells import BURNING, BURNT
 from burnsim.cli import app
-from burnsim.experiments import config_json
+from burnsim.experiments import config_json, load_experiment
 from burnsim.lattice import STRUCTURAL
 from burnsim.metrics import LIVE_SPRING
 from burnsim.recording.reader import (
@@ -65,7 +66,7 @@ def test_recording_holds_the_entities_and_frames(recorded):
     assert {"/sheet/cells", "/sheet/ignition_time", "/sheet/mesh"} <= set(entities)
     assert {f"/metrics/{name}" for name in result.metrics} <= set(entities)
     assert {"/lattice/vertices", "/lattice/springs"} <= set(entities)
-    assert not any(e.startswith("/fire") for e in entities)  # no particles in this scene
+    assert "/fire/particles" in entities  # the flames of this scene
     steps, times = read_frames(store)
     assert steps.tolist() == result.frame_steps
     np.testing.assert_allclose(times, np.array(result.frame_steps) * result.model.dt,
@@ -242,6 +243,25 @@ def test_mesh_loses_the_burnt_blocks(recorded):
     positions = rows[-1]["/sheet/mesh:Mesh3D:vertex_positions"]
     assert len(colours) == len(positions) == len(np.unique(np.array(last)))
     assert len(positions) < len(mesh.rest_positions())
+
+
+def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_path):
+    """The whole reduced paper run, recorded at its default frame rate (every step):
+    the particles are in its frames, and no cell goes from unburnt to burnt unseen."""
+    path = tmp_path / "paper.rrd"
+    config = load_experiment("paper", ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8"])
+    result = record(config, path)
+    store = open_store(path)
+    table = store.reader("step", contents="/fire/particles").to_arrow_table()
+    counts = [len(p) for p in table["/fire/particles:Points3D:positions"].to_pylist()]
+    assert max(counts) > 0 and max(result.metrics["particle_count"]) == max(counts)
+    cells = store.reader("step", contents="/sheet/cells").to_arrow_table()
+    shape = result.model.grid.unpad(result.state.cells.state).shape
+    frames = np.stack([np.frombuffer(bytes(b[0]), np.uint8).reshape(shape) for b in
+                       cells["/sheet/cells:SegmentationImage:buffer"].to_pylist()])
+    burnt = frames[-1] == BURNT
+    assert burnt.sum() > 50  # the fire burnt through a good part of the sheet
+    assert ((frames == BURNING).any(axis=0) | ~burnt).all()  # each was seen burning
 
 
 def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):

@@ -53,13 +53,18 @@ def test_paper_curl_does_not_depend_on_dt(paper):
 
 
 def test_paper_curl_comes_from_the_heat(paper):
-    alpha = paper.config.lattice.alpha
+    alpha, beta = paper.config.lattice.alpha, paper.config.lattice.beta
+    assert alpha > 0 and beta > 0  # heat and pyrolysis both turn the couples
     none = simulate(load_experiment("paper", PAPER + ["lattice.alpha=0", "lattice.beta=0"],
                                     steps=600))
-    quarter = simulate(load_experiment("paper", PAPER + [f"lattice.alpha={alpha / 4!r}"],
+    quarter = simulate(load_experiment("paper", PAPER + [f"lattice.alpha={alpha / 4!r}",
+                                                         f"lattice.beta={beta / 4!r}"],
                                        steps=600))
     assert none.metrics["lift"].max() < 0.005
-    assert lift_at(quarter, 20) < 0.5 * lift_at(paper, 20)
+    # Before the curl stalls the fire (which then burns on over the flatter sheet), a
+    # quarter of the shrinkage lifts the rim about a quarter as high.
+    assert lift_at(quarter, 8) < 0.4 * lift_at(paper, 8)
+    assert lift_at(quarter, 20) < lift_at(paper, 20)
 
 
 def test_cloth_ends_lower_than_paper(runs):
