@@ -200,10 +200,16 @@ class Lattice(Strict):
     dmin: float = Field(
         0.005, gt=0.0, le=10.0,
         description="minimum distance of eqs. (2) and (3) [m], range (0, 10]")
+    heat_source: Literal["particles", "flame_points"] = Field(
+        "particles",
+        description="what heats the lattice (eq. 2): the fire particles of [particles] "
+                    "(the paper's flames), or flame_points, a fixed point flame_height above "
+                    "each burning cell at flame_temperature (cheaper: no particle sums; for a "
+                    "controlled case or a quick look)")
     flame_height: float = Field(
         0.01, ge=0.0, le=10.0,
         description="height of a burning cell's heat source above its top face [m] "
-                    "(used when the scene has no particles)")
+                    "(heat_source = flame_points)")
     flame_temperature: float = Field(
         1200.0, ge=0.0, le=1e5, description="temperature of that heat source [K]")
     heat_bin: float | None = Field(
@@ -321,8 +327,9 @@ class Recording(Strict):
     """What a run writes to its recording."""
 
     frame_rate: float = Field(
-        30.0, gt=0.0, le=1000.0,
-        description="recorded frames per simulated second [1/s], range (0, 1000]",
+        15.0, gt=0.0, le=1000.0,
+        description="recorded frames per simulated second [1/s], range (0, 1000]: 15, every "
+                    "other step at dt = 1/30 s, plays smoothly and halves the file of 30",
     )
     cells: bool = Field(True, description="log the cell grid (state, ignition time)")
     mesh: bool = Field(True, description="log the sheet mesh")
@@ -414,6 +421,11 @@ class Experiment(Strict):
 
     def _check_lattice(self, lattice: Lattice) -> None:
         cells = self.sheet.cells
+        if lattice.heat_source == "particles" and self.particles is None:
+            raise ValueError(
+                "lattice.heat_source = particles needs a [particles] section (the flames "
+                "that heat the lattice); add one, or set lattice.heat_source = "
+                "\"flame_points\" for fixed points above the burning cells")
         ground = self.environment.ground
         if ground is not None and ground > -0.5 * lattice.thickness + 1e-12:
             raise ValueError(

@@ -43,7 +43,8 @@ class Physics:
         Cp: eq. (3).
         damping_rate: ``Cdamping / mass`` [1/s]; a vertex of mass m has ``c = m * rate``.
         thickness: between the layers [m].
-        flame_height [m], flame_temperature [K]: heat source of a burning cell.
+        heat_source: "particles" or "flame_points"; flame_height [m],
+            flame_temperature [K]: a burning cell's point source (flame_points).
         heat_bin: side of the cubes heat sources are merged in [m], None for exact sums.
         buoyancy: upward force per heat rate.
         residual_mass [1], weakening_time [s]: burning material.
@@ -63,6 +64,7 @@ class Physics:
     Cp: float
     damping_rate: float
     thickness: float
+    heat_source: str
     flame_height: float
     flame_temperature: float
     heat_bin: float | None
@@ -94,7 +96,8 @@ class Physics:
             alpha=spec.alpha, beta=spec.beta, max_curvature=spec.max_curvature, Ct=spec.Ct,
             dmin=spec.dmin, Cp=spec.Cp,
             damping_rate=spec.Cdamping / spec.mass, thickness=spec.thickness,
-            flame_height=spec.flame_height, flame_temperature=spec.flame_temperature,
+            heat_source=spec.heat_source, flame_height=spec.flame_height,
+            flame_temperature=spec.flame_temperature,
             heat_bin=spec.heat_bin,
             buoyancy=spec.buoyancy,
             residual_mass=spec.residual_mass, weakening_time=spec.weakening_time,

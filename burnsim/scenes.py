@@ -41,7 +41,7 @@ def lattice_config(mass=0.45, damping=1.7, k=(0.05, 0.05, 0.05), scale=1.0, n=8,
         "ignition": {"points": [{"x": 0.15, "y": 0.15, "time": 1000.0}]},
         "lattice": {"nx": n, "ny": n, "mass": mass, "Cdamping": damping, "thickness": thickness,
                     "Kstructure": k[0] * scale, "Kshear": k[1] * scale, "Kflex": k[2] * scale,
-                    **lattice},
+                    "heat_source": "flame_points", **lattice},
         "integrator": {"scheme": scheme, "substeps": substeps, "max_substeps": max_substeps},
         "environment": {"gravity": list(gravity), "pinned_edges": list(pins)},
     }

@@ -41,9 +41,9 @@ def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[Lattic
                                dt: float) -> None:
     """Eqs. (2) and (3): what each vertex of each lattice receives this step.
 
-    The fire particles heat the vertices when the scene has them; without
-    particles a burning cell heats as a point ``flame_height`` above its top
-    face. Pyrolysis comes from the cell's top face (where it burns). A cell's
+    The fire particles heat the vertices (``heat_source = "particles"``), or each
+    burning cell heats as a point ``flame_height`` above its top face
+    (``"flame_points"``). Pyrolysis comes from the cell's top face (where it burns). A cell's
     flame and pyrolysis weigh its area over that of a cell at N = 128, so the
     heat of a scene does not depend on its resolution. Each lattice (ours, and
     Melek's in a comparison) is heated by the burning cells on its own sheet;
@@ -57,7 +57,7 @@ def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[Lattic
         top_face = heat.flame_points(centres, normals, 0.5 * physics.thickness)
         faces, count = heat.bin_sources(top_face, np.full(len(top_face), share),
                                         physics.heat_bin)
-        if model.particles is not None:
+        if physics.heat_source == "particles":
             ls.heat = particles.heat_to_vertices(state.particles, model.particles,
                                                  ls.positions, physics.Ct, physics.dmin, dt)
         else:

@@ -41,7 +41,7 @@ def test_show_prints_the_resolved_config_as_toml():
     shown = tomllib.loads(result.stdout)
     assert shown["name"] == "paper"
     assert shown["spread"]["order"] == 2  # a default, filled in
-    assert shown["recording"]["frame_rate"] == 30.0
+    assert shown["recording"]["frame_rate"] == 15.0
 
 
 def test_validate_accepts_good_files_and_lists_every_error(tmp_path):

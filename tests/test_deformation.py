@@ -19,7 +19,7 @@ def burning_sheet(alpha=0.0, beta=0.0, steps=45, cells=32, extra=None, burn_dura
         "ignition": {"points": [{"x": 0.15, "y": 0.15}]},
         "lattice": {"nx": 8, "ny": 8, "mass": 0.45, "Cdamping": 1.7, "Kstructure": 5.0,
                     "Kshear": 5.0, "Kflex": 5.0, "alpha": alpha, "beta": beta,
-                    **lattice},
+                    "heat_source": "flame_points", **lattice},
         "environment": {"gravity": [0.0, 0.0, 0.0]},
     }
     for key, value in (extra or {}).items():
@@ -100,7 +100,7 @@ def hand_built(scale_x=1.0, corner_only=False):
            "sheet": {"side": 0.3, "cells": 16, "material": {"V0": 1.0}},
            "ignition": {"points": [{"x": 0.15, "y": 0.15}]},
            "lattice": {"nx": 8, "ny": 8, "mass": 1.0, "Kstructure": 1.0, "Kshear": 1.0,
-                       "Kflex": 1.0}}
+                       "Kflex": 1.0, "heat_source": "flame_points"}}
     model = build_model(validate(raw, "test"), np.random.default_rng(0))
     state = initial_state(model)
     x = state.lattice.positions

@@ -43,6 +43,7 @@ LATTICE_FIELDS = {
     "lattice.beta": number(0.0, 1e-3),
     "lattice.thickness": number(1e-4, 0.1),
     "lattice.stretch_limit": number(0.01, 1.0),
+    "lattice.heat_source": st.sampled_from(['"particles"', '"flame_points"']),
     "integrator.scheme": st.sampled_from(['"implicit"', '"projective"', '"symplectic"',
                                           '"explicit"']),
     "environment.wind.velocity": st.tuples(*[number(-40.0, 40.0)] * 3).map(

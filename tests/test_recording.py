@@ -246,7 +246,7 @@ def test_mesh_loses_the_burnt_blocks(recorded):
 
 
 def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_path):
-    """The whole reduced paper run, recorded at its default frame rate (every step):
+    """The whole reduced paper run, recorded at its default frame rate (every other step):
     the particles are in its frames, and no cell goes from unburnt to burnt unseen."""
     path = tmp_path / "paper.rrd"
     config = load_experiment("paper", ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8"])
@@ -254,7 +254,8 @@ def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_
     store = open_store(path)
     table = store.reader("step", contents="/fire/particles").to_arrow_table()
     counts = [len(p) for p in table["/fire/particles:Points3D:positions"].to_pylist()]
-    assert max(counts) > 0 and max(result.metrics["particle_count"]) == max(counts)
+    assert max(counts) > 0
+    assert result.metrics["particle_count"][result.frame_steps].tolist() == counts
     cells = store.reader("step", contents="/sheet/cells").to_arrow_table()
     shape = result.model.grid.unpad(result.state.cells.state).shape
     frames = np.stack([np.frombuffer(bytes(b[0]), np.uint8).reshape(shape) for b in
@@ -345,4 +346,4 @@ def test_a_run_that_blows_up_stops_with_where_and_when_and_keeps_its_recording(t
     assert len(errors) == 1 and "became non-finite at step 11 (t = 0.3667 s)" in errors[0]
     assert f"the recording so far is in {out}" in errors[0]
     assert rerun_cli("rrd", "verify", str(out)).returncode == 0
-    assert read_summary(out).frames >= 10
+    assert read_summary(out).frames >= 6  # steps 0, 2, ..., 10 at 15 frames/s

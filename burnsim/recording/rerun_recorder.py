@@ -14,8 +14,9 @@ Entities (stable; the README documents them):
   structural springs, every frame, when the scene has a lattice; only material
   that is left (springs with at least half their stiffness, and the vertices
   they hold).
-- ``/fire/particles`` — live fire particles (radius and colour by
-  temperature), every frame, when the scene has particles.
+- ``/fire/particles`` — live fire particles, every frame, when the scene has
+  particles: positions and a temperature band (class id; its colour, from deep
+  red to yellow-white, and the radius are static).
 - ``/metrics/<name>`` — every scalar metric, every frame.
 
 A comparison run (``lattice.model = both``) records each sheet under its
@@ -55,6 +56,7 @@ APPLICATION_ID = "burnsim"
 PROPERTIES = "burnsim"
 METRIC_BATCH = 64  # frames of metrics buffered before they are sent as columns
 STATE_COLOURS = {0: (236, 228, 205), 1: (255, 120, 0), 2: (40, 40, 40)}
+PARTICLE_BANDS = 16  # temperature bands the particles are drawn in
 
 
 def sheets(model: Model) -> list[tuple[str, str]]:
@@ -217,6 +219,8 @@ class RerunRecorder(Recorder):
                 stream.log("/sheet/mesh", rr.Mesh3D.from_fields(
                     vertex_positions=self.mesh.rest_positions()), static=True)
         self._sheets = sheets(model)
+        if model.particles is not None:
+            self._log_particle_style(model)
         if model.lattice is not None:
             self._strip_points, self._strip_springs = grid_lines(model.lattice)
 
@@ -285,15 +289,28 @@ class RerunRecorder(Recorder):
             strips, colors=(235, 120, 100), radii=0.0004))
 
     def _log_particles(self, model: Model, state: State) -> None:
-        """Live particles, coloured from deep red (ambient) to yellow-white (birth)."""
+        """Live particles: positions and a temperature band each (2 bytes; the band's
+        colour, deep red at ambient to yellow-white at birth, is in the static
+        annotation context), so the flames cost a third less than with a colour and a
+        radius per particle."""
         pool, spec = state.particles, model.particles
         live = pool.alive
         heat = np.clip((pool.temperature[live] - spec.ambient)
-                       / max(spec.temperature - spec.ambient, 1e-9), 0.0, 1.0)[:, None]
-        colour = (np.array([120, 10, 0]) + heat * np.array([135, 225, 160])).astype(np.uint8)
-        self.stream.log("/fire/particles", rr.Points3D(
-            pool.position[live].astype(np.float32), colors=colour,
-            radii=(spec.radius * (0.5 + 0.5 * heat[:, 0])).astype(np.float32)))
+                       / max(spec.temperature - spec.ambient, 1e-9), 0.0, 1.0)
+        self.stream.log("/fire/particles", rr.Points3D.from_fields(
+            positions=pool.position[live].astype(np.float32),
+            class_ids=np.rint(heat * (PARTICLE_BANDS - 1)).astype(np.uint16)))
+
+    def _log_particle_style(self, model: Model) -> None:
+        """What every frame's particles share: the colour of each temperature band and
+        the drawn radius."""
+        bands = np.linspace(0.0, 1.0, PARTICLE_BANDS)[:, None]
+        colours = (np.array([120, 10, 0]) + bands * np.array([135, 225, 160])).astype(np.uint8)
+        self.stream.log("/fire/particles", rr.AnnotationContext(
+            [rr.AnnotationInfo(id=k, label=f"band {k}", color=tuple(int(c) for c in colour))
+             for k, colour in enumerate(colours)]), static=True)
+        self.stream.log("/fire/particles", rr.Points3D.from_fields(
+            radii=np.float32(0.75 * model.particles.radius)), static=True)
 
     def _send_metrics(self) -> None:
         """Send the buffered metric rows as columns (much faster than one log per value)."""
