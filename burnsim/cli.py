@@ -7,7 +7,6 @@ output) prints one clear message to stderr and exits with status 2.
 from __future__ import annotations
 
 import json
-import os
 import signal
 import sys
 from pathlib import Path
@@ -15,6 +14,18 @@ from typing import Annotated
 
 import typer
 
+from burnsim.cli_base import (
+    EXIT_DIFFERENT,
+    EXIT_INTERRUPTED,
+    EXIT_NON_FINITE,
+    EXIT_TERMINATED,
+    EXIT_USER_ERROR,
+    Terminated,
+    Verbose,
+    fail,
+    rerun_logs,
+    terminate,
+)
 from burnsim.config import Experiment
 from burnsim.errors import BurnsimError, NonFiniteStateError
 from burnsim.experiments import (
@@ -34,38 +45,6 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     help="Simulate thin sheets burning and record every run to a Rerun .rrd file.",
 )
-
-EXIT_DIFFERENT = 1
-EXIT_USER_ERROR = 2
-EXIT_NON_FINITE = 3
-EXIT_INTERRUPTED = 130
-EXIT_TERMINATED = 143
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM (a scheduler, ``timeout``, ``docker stop``): handled like Ctrl-C."""
-
-
-def _terminate(signum, frame) -> None:
-    raise Terminated
-
-
-Verbose = Annotated[bool, typer.Option(
-    "--verbose", help="show Rerun's own log lines (from RUST_LOG if set, else info)")]
-
-
-def rerun_logs(verbose: bool) -> None:
-    """Silence Rerun's log lines (its WARN lines would follow burnsim's one-line errors)
-    unless ``--verbose`` asks for them. Must run before rerun is imported; an explicit
-    ``RUST_LOG`` in the environment is kept either way."""
-    os.environ.setdefault("RUST_LOG", "info" if verbose else "off")
-
-
-def fail(message: str) -> typer.Exit:
-    """Print ``message`` to stderr; the caller raises the returned Exit (status 2)."""
-    typer.echo(f"error: {message}", err=True)
-    return typer.Exit(EXIT_USER_ERROR)
-
 
 @app.command("list")
 def list_experiments() -> None:
@@ -195,7 +174,7 @@ def run(
     total = config.total_steps
     bar, progress = (_progress_bar(total) if sys.stderr.isatty() else
                      (None, _progress_lines(total)))
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = signal.signal(signal.SIGTERM, terminate)
 
     def saved(form: str) -> str:
         return form.format(target) if recorder is not None and recorder.written else ""
@@ -254,101 +233,9 @@ def comparison_table(final: dict[str, float]) -> str:
     return format_table(["final", "ours", "melek"], rows)
 
 
-bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",
-                        rich_markup_mode=None,
-                        no_args_is_help=True)
+from burnsim.cli_bench import bench_app  # noqa: E402 (the commands above come first)
+
 app.add_typer(bench_app, name="bench")
-
-
-@bench_app.command("spread")
-def bench_spread(
-    cells: Annotated[list[int] | None, typer.Option(
-        "--cells", help="resolutions of the accuracy table (repeatable)")] = None,
-    step_cells: Annotated[list[int] | None, typer.Option(
-        "--step-cells", help="resolutions of the ms/step table (repeatable)")] = None,
-    seconds: Annotated[float, typer.Option(help="simulated seconds of the timed burn")] = 10.0,
-) -> None:
-    """Front solvers on the flat point source: max relative error and time; ms per step."""
-    from burnsim import bench
-
-    for n in [*(cells or []), *(step_cells or [])]:
-        if not 8 <= n <= 4096:
-            raise fail(f"--cells / --step-cells = {n}: allowed range is [8, 4096]")
-    if not 0 < seconds <= 3600:
-        raise fail(f"--seconds = {seconds}: allowed range is (0, 3600]")
-    methods = ["von_neumann", "moore", "eikonal"]
-    try:
-        import skfmm  # noqa: F401
-
-        methods.append("skfmm")
-    except ImportError:
-        typer.echo("(scikit-fmm not installed: its column is left out)", err=True)
-    rows = []
-    for n in cells or [128, 256, 512]:
-        found = [bench.spread_accuracy(n, m) for m in methods]
-        rows.append([str(n)] + [f"{100 * r.max_error:.3f}% ({1e3 * r.seconds:.0f} ms)"
-                                for r in found])
-    typer.echo("max relative arrival error, cells >= 0.1 L from a centre point source "
-               "(solve time)")
-    typer.echo(bench.format_table(["N", *methods], rows))
-    timed = []
-    for n in step_cells or [128, 512, 1024]:
-        ms, steps = bench.spread_step_time(n, seconds)
-        timed.append([str(n), str(steps), f"{ms:.3f}"])
-    typer.echo(f"\nflat eikonal burn from the centre, {seconds:g} s simulated, dt = 1/30 s")
-    typer.echo(bench.format_table(["N", "steps", "ms/step"], timed))
-
-
-@bench_app.command("integrators")
-def bench_integrators(
-    scale: Annotated[float, typer.Option(
-        help="spring stiffness as a multiple of Table 1's (1000: the shipped experiments)")
-    ] = 1000.0,
-) -> None:
-    """ms per step of each integrator, and the largest stable dt per Table 1 set."""
-    from burnsim import bench
-    from burnsim.scenes import TABLE_1
-
-    if not 0 < scale <= 1e6:
-        raise fail(f"--scale = {scale}: allowed range is (0, 1e6]")
-    rows = []
-    for n in (16, 32):
-        for scheme in ("explicit", "symplectic", "implicit", "projective"):
-            dt = 1 / 30
-            if scheme == "explicit":
-                dt = bench.largest_stable_dt("fig8-paper", scale, "explicit", None, 1 / 30)
-            ms, substeps = bench.integrator_step_time(n, scheme, dt, scale)
-            rows.append([f"{n + 1}x{n + 1}x2", scheme, f"{dt:.3g}", str(substeps), f"{ms:.3f}"])
-    typer.echo(f"ms per step, Table 1 paper set, springs x{scale:g}, hanging from its top edge")
-    typer.echo(bench.format_table(["lattice", "scheme", "dt [s]", "substeps", "ms/step"], rows))
-    schemes = [("explicit", "explicit", None), ("symplectic, 1 substep", "symplectic", 1),
-               ("symplectic, auto", "symplectic", None), ("implicit", "implicit", None),
-               ("projective", "projective", None)]
-    rows = []
-    for table in TABLE_1:
-        for factor in (1.0, scale):
-            found = [bench.largest_stable_dt(table, factor, scheme, substeps)
-                     for _, scheme, substeps in schemes]
-            rows.append([table, f"x{factor:g}"] + [
-                ">= 1" if dt >= 1.0 else f"{dt:.3g}" for dt in found])
-    typer.echo("\nlargest stable dt [s] (9x9x2 lattice, kicked, 2 s; tried up to 1 s)")
-    typer.echo(bench.format_table(["set", "springs"] + [name for name, _, _ in schemes], rows))
-
-
-@bench_app.command("particles")
-def bench_particles() -> None:
-    """ms per particle step with eq. (2) onto a 17x17x2 lattice, exact and binned."""
-    from burnsim import bench
-
-    rows = []
-    for count in (500, 2_000, 10_000):
-        exact_ms, _ = bench.particle_heat_timing(count, binned=False)
-        binned_ms, error = bench.particle_heat_timing(count, binned=True)
-        rows.append([str(count), f"{exact_ms:.2f}", f"{binned_ms:.2f}", f"{100 * error:.2f}%"])
-    typer.echo("particles moved, cooled and heating a 17x17x2 lattice (eq. 2), dmin = 0.01 m; "
-               "binned: exact within 6 cm, 3 cm cubes beyond")
-    typer.echo(bench.format_table(["particles", "exact ms/step", "binned ms/step",
-                                   "binned max error"], rows))
 
 
 @app.command()
