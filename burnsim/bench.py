@@ -69,6 +69,13 @@ def spread_step_time(cells: int, seconds: float = 10.0) -> tuple[float, int]:
     return 1e3 * result.wall_time / result.steps, result.steps
 
 
+def markdown_table(header: list[str], rows: list[list[str]]) -> str:
+    """A Markdown table (what ``burnsim bench`` prints, ready for the README)."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
 def format_table(header: list[str], rows: list[list[str]]) -> str:
     """A plain-text table with aligned columns."""
     widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
@@ -162,3 +169,156 @@ def particle_heat_timing(count: int, binned: bool, dmin: float = 0.01,
     exact = heat_to_vertices(pool, exact_spec, vertices, 1.0, dmin, 1 / 30)
     error = float(np.max(np.abs(heat - exact) / exact)) if binned else 0.0
     return ms, error
+
+
+# --- The whole suite (``burnsim bench``): each section a list of rows (dicts) -------------
+
+#: Processes of a step, as DESIGN.md lists them, and the function that runs each.
+PROCESSES = {
+    "spread": ("burnsim/spread.py", "advance"),
+    "particles": ("burnsim/step.py", "flames"),
+    "heat (eqs. 2, 3)": ("burnsim/sheet.py", "receive_heat_and_pyrolysis"),
+    "deformation": ("burnsim/sheet.py", "curl_rest_shape"),
+    "forces": ("burnsim/sheet.py", "outer_forces"),
+    "integrator": ("burnsim/sheet.py", "integrate"),
+    "FFD": ("burnsim/sheet.py", "embed_sheet"),
+    "Melek": ("burnsim/sheet.py", "step_melek"),
+    "metrics": ("burnsim/metrics.py", "evaluate"),
+    "recording": ("burnsim/recording/rerun_recorder.py", "frame"),
+}
+
+
+def dense_rule_times(cells: int, method: str) -> tuple[np.ndarray, float]:
+    """The paper's neighbour rule written the plain way: ``T = min(T, T(n) + d / V)`` over
+    the whole grid with ``scipy.ndimage.grey_erosion``, repeated until nothing changes
+    (uniform speed). Returns the arrival times [s] of :func:`point_source_case` and
+    the seconds it took."""
+    from scipy import ndimage
+
+    ignited, _, spacing, _ = point_source_case(cells)
+    diagonal = np.sqrt(2.0) if method == "moore" else np.inf
+    structure = -spacing / SPEED * np.array([[diagonal, 1, diagonal], [1, 0, 1],
+                                              [diagonal, 1, diagonal]])
+    started = time.perf_counter()
+    times = np.where(ignited, 0.0, np.inf)
+    while True:
+        relaxed = np.minimum(times, ndimage.grey_erosion(times, structure=structure,
+                                                         mode="constant", cval=np.inf))
+        if np.array_equal(relaxed, times):
+            return times, time.perf_counter() - started
+        times = relaxed
+
+
+def skfmm_times(cells: int, order: int, start: str) -> tuple[np.ndarray, float]:
+    """scikit-fmm's ``travel_time`` on :func:`point_source_case`, from the source cell
+    (a zero contour half a cell around it) or from the exact times in a 4-cell disk."""
+    import skfmm
+
+    _, exact, spacing, _ = point_source_case(cells)
+    radius = (0.5 if start == "cell" else 4.0) * spacing
+    speed = np.full(exact.shape, SPEED)
+    started = time.perf_counter()
+    times = np.asarray(skfmm.travel_time(exact * SPEED - radius, speed, dx=spacing,
+                                         order=order)) + radius / SPEED
+    return times, time.perf_counter() - started
+
+
+def spread_rows(sizes: list[int], dense_up_to: int) -> list[dict]:
+    """Max and mean relative arrival error (cells >= 0.1 L from the source) and solve time
+    of every front solver at each N, with scikit-fmm and the dense ndimage rules."""
+    rows = []
+    for cells in sizes:
+        _, exact, spacing, far = point_source_case(cells)
+        solvers = {}
+        speed = np.full(exact.shape, SPEED)
+        ignited = point_source_case(cells)[0]
+        for method in ("von_neumann", "moore", "eikonal"):
+            started = time.perf_counter()
+            times = arrival_times(speed, ignited, spacing, method=method)
+            solvers[method] = (times, time.perf_counter() - started)
+        if cells <= dense_up_to:
+            for method in ("von_neumann", "moore"):
+                solvers[f"dense {method}"] = dense_rule_times(cells, method)
+        try:
+            for order in (1, 2):
+                for start in ("cell", "disk"):
+                    solvers[f"skfmm o{order} {start}"] = skfmm_times(cells, order, start)
+        except ImportError:
+            pass
+        for name, (times, seconds) in solvers.items():
+            error = np.abs(times[far] - exact[far]) / exact[far]
+            rows.append({"N": cells, "solver": name, "max_error": float(error.max()),
+                         "mean_error": float(error.mean()), "seconds": seconds})
+    return rows
+
+
+def scene_rows(names: list[str], steps: int, record: bool = True) -> list[dict]:
+    """Steps/s of each named experiment for ``steps`` steps without a recording, the share
+    of its step time in each process (from a profile of the same run), and the time a
+    recording adds (a second run writing one, to a temporary file)."""
+    import cProfile
+    import pstats
+    import tempfile
+    from pathlib import Path
+
+    from burnsim.recording.rerun_recorder import RerunRecorder
+
+    rows = []
+    for name in names:
+        config = load_experiment(name, steps=steps)
+        result = simulate(config)
+        profile = cProfile.Profile()
+        profile.enable()
+        simulate(config)
+        profile.disable()
+        stats = pstats.Stats(profile).stats
+        total = sum(t[3] for (f, _, fn), t in stats.items()
+                    if (fn, f.endswith("burnsim/step.py")) == ("step", True)
+                    or (fn, f.endswith("burnsim/metrics.py")) == ("evaluate", True))
+        shares = {}
+        for process, (path, function) in PROCESSES.items():
+            spent = sum(t[3] for (f, _, fn), t in stats.items()
+                        if fn == function and f.endswith(path))
+            if spent > 0 and process != "recording":
+                shares[process] = spent / total
+        row = {"experiment": name, "steps": result.steps,
+               "steps_per_s": result.steps / result.wall_time, "shares": shares}
+        if record:
+            with tempfile.TemporaryDirectory() as folder:
+                recorded = simulate(config, recorder=RerunRecorder(
+                    Path(folder) / "bench.rrd", config))
+            row["recording_overhead"] = recorded.wall_time / result.wall_time - 1.0
+        rows.append(row)
+    return rows
+
+
+SCALING = """
+import sys, time
+from burnsim.experiments import load_experiment
+from burnsim.simulate import simulate
+result = simulate(load_experiment("spread-circle", [f"sheet.cells={sys.argv[1]}"],
+                                  steps=int(sys.argv[2])))
+status = open("/proc/self/status").read().split("VmHWM:")[1]
+print(1e3 * result.wall_time / result.steps, int(status.split()[0]) * 1024)
+"""
+
+
+def scaling_rows(sizes: list[int], steps: int) -> tuple[list[dict], float]:
+    """ms per step and peak memory [bytes] of a flat spread-only burn from the centre at
+    each N (each in a fresh process, so its peak is its own), and the exponent ``p`` of
+    ms per step ~ N^p (least squares in log-log): 2 if the cost grew with the area, 1 if
+    with the front."""
+    import os
+    import subprocess
+    import sys
+
+    rows = []
+    for cells in sizes:
+        done = subprocess.run([sys.executable, "-c", SCALING, str(cells), str(steps)],
+                              capture_output=True, text=True, check=True,
+                              env=dict(os.environ, CI="1"))
+        ms, peak = done.stdout.split()
+        rows.append({"N": cells, "ms_per_step": float(ms), "peak_bytes": int(peak)})
+    exponent = float(np.polyfit(np.log([r["N"] for r in rows]),
+                                np.log([r["ms_per_step"] for r in rows]), 1)[0])
+    return rows, exponent

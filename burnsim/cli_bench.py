@@ -2,15 +2,83 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from burnsim.cli_base import fail
+from burnsim.cli_base import fail, rerun_logs
 
 bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",
-                        rich_markup_mode=None,
-                        no_args_is_help=True)
+                        rich_markup_mode=None, invoke_without_command=True)
+
+#: What each suite measures: (spread sizes, dense-rule sizes up to, scene steps,
+#: scaling sizes, scaling steps, particle counts).
+SUITES = {
+    "quick": ([64, 128, 256], 256, 60, [256, 512, 1024], 60, [500, 2_000]),
+    "full": ([64, 128, 256, 512, 1024, 2048], 1024, 900, [256, 512, 1024, 2048], 300,
+             [500, 2_000, 10_000]),
+}
+
+
+@bench_app.callback()
+def bench_suite(
+    context: typer.Context,
+    quick: Annotated[bool, typer.Option("--quick", help="the short suite (under a minute "
+                                        "on 2 cores) instead of the full one")] = False,
+    json_path: Annotated[Path | None, typer.Option(
+        "--json", metavar="PATH", help="also write every figure as JSON")] = None,
+) -> None:
+    """Without a subcommand: the whole suite (spread, heat, scenes, scaling) as Markdown
+    tables; each figure says what it measured."""
+    if context.invoked_subcommand is not None:
+        return
+    from burnsim import bench
+    from burnsim.experiments import experiment_names
+
+    rerun_logs(False)
+    sizes, dense_up_to, scene_steps, scaling, scaling_steps, counts = SUITES[
+        "quick" if quick else "full"]
+    report: dict = {"suite": "quick" if quick else "full"}
+    spread = report["spread"] = bench.spread_rows(sizes, dense_up_to)
+    typer.echo("## Spread: flat point source, cells >= 0.1 L from it\n\nmax / mean relative "
+               "arrival error against distance / V, and the solve time of a full burn\n")
+    typer.echo(bench.markdown_table(["N", "solver", "max error", "mean error", "time [ms]"], [
+        [str(r["N"]), r["solver"], f"{100 * r['max_error']:.3f}%",
+         f"{100 * r['mean_error']:.3f}%", f"{1e3 * r['seconds']:.1f}"] for r in spread]))
+    heat = report["heat"] = []
+    for count in counts:
+        exact_ms, _ = bench.particle_heat_timing(count, binned=False)
+        binned_ms, error = bench.particle_heat_timing(count, binned=True)
+        heat.append({"particles": count, "exact_ms": exact_ms, "binned_ms": binned_ms,
+                     "binned_max_error": error})
+    typer.echo("\n## Heat (eq. 2): particles moved, cooled and heating a 17x17x2 lattice\n")
+    typer.echo(bench.markdown_table(["particles", "exact ms/step", "binned ms/step",
+                                     "binned max error"], [
+        [str(h["particles"]), f"{h['exact_ms']:.2f}", f"{h['binned_ms']:.2f}",
+         f"{100 * h['binned_max_error']:.2f}%"] for h in heat]))
+    scenes = report["scenes"] = bench.scene_rows(experiment_names(), scene_steps)
+    processes = [p for p in bench.PROCESSES if p != "recording"]
+    typer.echo(f"\n## Scenes: {scene_steps} steps each, no recording; share of the step "
+               "time per process (profiled run), and what a recording adds\n")
+    typer.echo(bench.markdown_table(["experiment", "steps/s", *processes, "recording"], [
+        [r["experiment"], f"{r['steps_per_s']:.1f}",
+         *[f"{100 * r['shares'][p]:.0f}%" if p in r["shares"] else "-" for p in processes],
+         f"+{100 * r['recording_overhead']:.0f}%"] for r in scenes]))
+    rows, exponent = bench.scaling_rows(scaling, scaling_steps)
+    report["scaling"] = {"rows": rows, "exponent": exponent}
+    typer.echo(f"\n## Scaling: flat spread-only burn from the centre, {scaling_steps} steps, "
+               "each in a fresh process\n")
+    typer.echo(bench.markdown_table(["N", "ms/step", "steps/s", "peak memory [MiB]"], [
+        [str(r["N"]), f"{r['ms_per_step']:.2f}", f"{1e3 / r['ms_per_step']:.0f}",
+         f"{r['peak_bytes'] / 2**20:.0f}"] for r in rows]))
+    typer.echo(f"\nms/step grows as N^{exponent:.2f} (2: with the area; 1: with the front)")
+    if json_path is not None:
+        try:
+            json_path.write_text(json.dumps(report, indent=1))
+        except OSError as exc:
+            raise fail(f"cannot write {json_path}: {exc.strerror}") from None
 
 
 @bench_app.command("spread")
