@@ -65,7 +65,7 @@ def bench_suite(
     typer.echo(bench.markdown_table(["experiment", "steps/s", *processes, "recording"], [
         [r["experiment"], f"{r['steps_per_s']:.1f}",
          *[f"{100 * r['shares'][p]:.0f}%" if p in r["shares"] else "-" for p in processes],
-         f"+{100 * r['recording_overhead']:.0f}%"] for r in scenes]))
+         f"{100 * r['recording_overhead']:+.0f}%"] for r in scenes]))
     rows, exponent = bench.scaling_rows(scaling, scaling_steps)
     report["scaling"] = {"rows": rows, "exponent": exponent}
     typer.echo(f"\n## Scaling: flat spread-only burn from the centre, {scaling_steps} steps, "

@@ -1,0 +1,40 @@
+"""The benchmark suite's references are right (speed itself is never asserted): the band
+solver reproduces the paper's rule written the plain way, and the suite writes every
+section it prints."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from burnsim import bench
+from burnsim.cli import app
+from burnsim.spread import arrival_times
+
+
+@pytest.mark.parametrize("method", ["moore", "von_neumann"])
+def test_the_band_solver_equals_the_dense_ndimage_rule(method):
+    ignited, _, spacing, _ = bench.point_source_case(48)
+    dense, _ = bench.dense_rule_times(48, method)
+    band = arrival_times(np.full(ignited.shape, bench.SPEED), ignited, spacing, method=method)
+    np.testing.assert_allclose(band, dense, rtol=1e-12)
+
+
+def test_the_suite_writes_every_section(tmp_path, monkeypatch):
+    from burnsim import cli_bench
+
+    monkeypatch.setattr(cli_bench, "SUITES", {"quick": ([32], 32, 3, [64, 128], 3, [100])})
+    monkeypatch.setattr("burnsim.experiments.experiment_names", lambda: ["spread-circle"])
+    out = tmp_path / "bench.json"
+    done = CliRunner().invoke(app, ["bench", "--quick", "--json", str(out)])
+    assert done.exit_code == 0, done.output
+    report = json.loads(out.read_text())
+    assert {r["solver"] for r in report["spread"]} >= {"eikonal", "moore", "dense moore"}
+    assert [h["particles"] for h in report["heat"]] == [100]
+    assert [s["experiment"] for s in report["scenes"]] == ["spread-circle"]
+    assert [r["N"] for r in report["scaling"]["rows"]] == [64, 128]
+    for section in ("## Spread", "## Heat", "## Scenes", "## Scaling"):
+        assert section in done.stdout
