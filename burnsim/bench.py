@@ -322,3 +322,69 @@ def scaling_rows(sizes: list[int], steps: int) -> tuple[list[dict], float]:
     exponent = float(np.polyfit(np.log([r["N"] for r in rows]),
                                 np.log([r["ms_per_step"] for r in rows]), 1)[0])
     return rows, exponent
+
+
+#: Table 1's sets as the shipped scenes read them (mass in 10 g, Cdamping in 10 g/s,
+#: springs in N/mm): (mass [kg], Cdamping [kg/s], Kstructure, Kshear, Kflex [N/m]); and a
+#: set 10,000 times stiffer than paper's.
+SHIPPED_SETS = {name: (m / 100, c / 100, *(1000 * k for k in ks))
+                for name, (m, c, *ks) in {
+                    "fig8-paper": (0.45, 1.7, 0.05, 0.05, 0.05),
+                    "fig9-cloth": (1.45, 2.5, 0.3, 0.01, 0.04),
+                    "fig10-hard-paper": (10.45, 1.7, 0.5, 0.01, 0.001),
+                    "fig11-silk": (6.45, 2.5, 0.01, 0.01, 0.01)}.items()}
+SHIPPED_SETS["stiff (paper x 1e4)"] = (0.0045, 0.017, 5e5, 5e5, 5e5)
+
+
+def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float,
+                    reference_rate: int, most_substeps: int = 2000) -> list[dict]:
+    """Each scheme at each dt on each set: a 9x9x2 sheet held along one edge, released
+    flat under gravity, swinging down for ``seconds`` [s]. Stable: finite, no spring
+    doubled. Error: the largest vertex distance from a reference run at dt = 1 /
+    ``reference_rate`` s (symplectic Euler at its stable substep where that takes at most
+    200,000 substeps, else the implicit scheme), over the sheet's side. ms per step of the
+    run. Symplectic Euler needing more than ``most_substeps`` substeps a step is not run
+    (too costly)."""
+    from burnsim.config import stable_step_bound
+    from burnsim.forces import spring_strain
+    from burnsim.integrators import auto_substeps
+    from burnsim.scenes import lattice_config, lattice_scene, run_lattice
+
+    def config_at(name: str, dt: float):
+        mass, damping, *k = SHIPPED_SETS[name]
+        return lattice_config(mass=mass, damping=damping, k=k, dt=dt,
+                              gravity=(0.0, 0.0, -9.81), pins=["left"], max_substeps=100_000,
+                              scheme="implicit")
+
+    rows = []
+    for name in sets:
+        # The reference: symplectic Euler at its stable substep (accurate, no damping of
+        # its own) where that is affordable, else the implicit scheme at the small dt.
+        fine = config_at(name, 1.0 / reference_rate)
+        fine_substeps = auto_substeps(lattice_scene(fine)[2], fine.dt, 100_000)
+        by = "symplectic" if fine_substeps * reference_rate * seconds <= 200_000 else "implicit"
+        reference, _, _, _ = run_lattice(fine, seconds, scheme=by)
+        for rate in steps_per_second:
+            config = config_at(name, 1.0 / rate)
+            model, _, dyn = lattice_scene(config)
+            explicit = config.integrator.model_copy(update={"scheme": "explicit"})
+            bound = stable_step_bound(config.model_copy(update={"integrator": explicit}))
+            substeps = auto_substeps(dyn, config.dt, 100_000)
+            for scheme in ("explicit", "symplectic", "implicit", "projective"):
+                row = {"set": name, "dt": 1.0 / rate, "scheme": scheme, "reference": by}
+                if scheme == "explicit" and config.dt > bound:
+                    rows.append({**row, "note": f"refused (stable below {bound:.2g} s)"})
+                    continue
+                if scheme == "symplectic" and substeps > most_substeps:
+                    rows.append({**row, "note": f"not run ({substeps} substeps a step)"})
+                    continue
+                started = time.perf_counter()
+                with np.errstate(all="ignore"):
+                    x, _, _, _ = run_lattice(config, seconds, scheme=scheme)
+                ms = 1e3 * (time.perf_counter() - started) / round(seconds * rate)
+                strain = spring_strain(x, model.lattice.springs, model.lattice.rest_length)
+                stable = bool(np.isfinite(x).all() and np.abs(strain).max() < 1.0)
+                rows.append({**row, "stable": stable, "ms_per_step": ms,
+                             "error": float(np.abs(x - reference).max() / 0.3) if stable
+                             else float("nan")})
+    return rows

@@ -14,11 +14,13 @@ bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables
                         rich_markup_mode=None, invoke_without_command=True)
 
 #: What each suite measures: (spread sizes, dense-rule sizes up to, scene steps,
-#: scaling sizes, scaling steps, particle counts).
+#: scaling sizes, scaling steps, particle counts, integrator sets, integrator steps per
+#: second, the reference's steps per second).
 SUITES = {
-    "quick": ([64, 128, 256], 256, 60, [256, 512, 1024], 60, [500, 2_000]),
+    "quick": ([64, 128, 256], 256, 60, [256, 512, 1024], 60, [500, 2_000],
+              ["fig8-paper", "stiff (paper x 1e4)"], [30, 120], 960),
     "full": ([64, 128, 256, 512, 1024, 2048], 1024, 900, [256, 512, 1024, 2048], 300,
-             [500, 2_000, 10_000]),
+             [500, 2_000, 10_000], None, [30, 60, 120, 240], 3840),
 }
 
 
@@ -30,16 +32,16 @@ def bench_suite(
     json_path: Annotated[Path | None, typer.Option(
         "--json", metavar="PATH", help="also write every figure as JSON")] = None,
 ) -> None:
-    """Without a subcommand: the whole suite (spread, heat, scenes, scaling) as Markdown
-    tables; each figure says what it measured."""
+    """Without a subcommand: the whole suite (spread, heat, integrators, scenes, scaling)
+    as Markdown tables; each figure says what it measured."""
     if context.invoked_subcommand is not None:
         return
     from burnsim import bench
     from burnsim.experiments import experiment_names
 
     rerun_logs(False)
-    sizes, dense_up_to, scene_steps, scaling, scaling_steps, counts = SUITES[
-        "quick" if quick else "full"]
+    (sizes, dense_up_to, scene_steps, scaling, scaling_steps, counts, sets, rates,
+     reference_rate) = SUITES["quick" if quick else "full"]
     report: dict = {"suite": "quick" if quick else "full"}
     spread = report["spread"] = bench.spread_rows(sizes, dense_up_to)
     typer.echo("## Spread: flat point source, cells >= 0.1 L from it\n\nmax / mean relative "
@@ -58,6 +60,16 @@ def bench_suite(
                                      "binned max error"], [
         [str(h["particles"]), f"{h['exact_ms']:.2f}", f"{h['binned_ms']:.2f}",
          f"{100 * h['binned_max_error']:.2f}%"] for h in heat]))
+    integrators = report["integrators"] = bench.integrator_rows(
+        sets or list(bench.SHIPPED_SETS), rates, 0.5, reference_rate)
+    typer.echo("\n## Integrators: a 9x9x2 sheet held along one edge swinging down under "
+               "gravity for 0.5 s; error = largest vertex distance from a reference at dt = "
+               f"1/{reference_rate} s, over the side\n")
+    typer.echo(bench.markdown_table(["set", "dt [s]", "scheme", "stable", "error", "ms/step"], [
+        [r["set"], f"1/{round(1 / r['dt'])}", r["scheme"]] + (
+            [r["note"], "-", "-"] if "note" in r else
+            ["yes" if r["stable"] else "no", f"{100 * r['error']:.3f}%",
+             f"{r['ms_per_step']:.2f}"]) for r in integrators]))
     scenes = report["scenes"] = bench.scene_rows(experiment_names(), scene_steps)
     processes = [p for p in bench.PROCESSES if p != "recording"]
     typer.echo(f"\n## Scenes: {scene_steps} steps each, no recording; share of the step "

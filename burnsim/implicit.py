@@ -141,7 +141,10 @@ class ImplicitSolver:
         blocks = spring_blocks(x, dyn.springs, dyn.rest_length, dyn.stiffness)
         diagonal = dyn.mass + h * dyn.damping
         force = external + spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
-        rhs = (h * (force - h * apply_stiffness(blocks, dyn.springs, v))).ravel()
+        # Backward Euler: (M + h C + h^2 K) dv = h (F - C v - h K v); the damping force
+        # -C v of eq. (12) is part of the step's force, not only of the matrix.
+        damping_force = -dyn.damping[:, None] * v
+        rhs = (h * (force + damping_force - h * apply_stiffness(blocks, dyn.springs, v))).ravel()
 
         drag = dyn.drag_blocks
 

@@ -26,7 +26,8 @@ def test_the_band_solver_equals_the_dense_ndimage_rule(method):
 def test_the_suite_writes_every_section(tmp_path, monkeypatch):
     from burnsim import cli_bench
 
-    monkeypatch.setattr(cli_bench, "SUITES", {"quick": ([32], 32, 3, [64, 128], 3, [100])})
+    monkeypatch.setattr(cli_bench, "SUITES", {"quick": ([32], 32, 3, [64, 128], 3, [100],
+                                                        ["fig8-paper"], [30], 120)})
     monkeypatch.setattr("burnsim.experiments.experiment_names", lambda: ["spread-circle"])
     out = tmp_path / "bench.json"
     done = CliRunner().invoke(app, ["bench", "--quick", "--json", str(out)])
@@ -36,5 +37,17 @@ def test_the_suite_writes_every_section(tmp_path, monkeypatch):
     assert [h["particles"] for h in report["heat"]] == [100]
     assert [s["experiment"] for s in report["scenes"]] == ["spread-circle"]
     assert [r["N"] for r in report["scaling"]["rows"]] == [64, 128]
-    for section in ("## Spread", "## Heat", "## Scenes", "## Scaling"):
+    assert {r["scheme"] for r in report["integrators"]} == {"explicit", "symplectic",
+                                                             "implicit", "projective"}
+    for section in ("## Spread", "## Heat", "## Integrators", "## Scenes", "## Scaling"):
         assert section in done.stdout
+
+
+def test_the_implicit_scheme_converges_to_the_accurate_one_as_dt_shrinks():
+    """Backward Euler is first order: its distance from symplectic Euler at its stable
+    substep (the bench's reference) shrinks with dt (by 2.4x for 4x here, not yet in the
+    asymptotic range). Before the damping force was put into its right-hand side it
+    grew as dt shrank (the step damped changes of velocity, never the velocity)."""
+    rows = bench.integrator_rows(["fig8-paper"], [240, 960], 0.5, 3840)
+    error = {round(1 / r["dt"]): r["error"] for r in rows if r["scheme"] == "implicit"}
+    assert error[960] < 0.5 * error[240]
