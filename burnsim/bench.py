@@ -341,10 +341,10 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
     """Each scheme at each dt on each set: a 9x9x2 sheet held along one edge, released
     flat under gravity, swinging down for ``seconds`` [s]. Stable: finite, no spring
     doubled. Error: the largest vertex distance from a reference run at dt = 1 /
-    ``reference_rate`` s (symplectic Euler at its stable substep where that takes at most
-    200,000 substeps, else the implicit scheme), over the sheet's side. ms per step of the
-    run. Symplectic Euler needing more than ``most_substeps`` substeps a step is not run
-    (too costly)."""
+    ``reference_rate`` s (symplectic Euler at a quarter of its stable substep where that
+    takes at most 800,000 substeps, else the implicit scheme), over the sheet's side; ms
+    per step of the run. Symplectic Euler needing more than ``most_substeps`` substeps a
+    step is not run (too costly)."""
     from burnsim.config import stable_step_bound
     from burnsim.forces import spring_strain
     from burnsim.integrators import auto_substeps
@@ -358,12 +358,13 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
 
     rows = []
     for name in sets:
-        # The reference: symplectic Euler at its stable substep (accurate, no damping of
-        # its own) where that is affordable, else the implicit scheme at the small dt.
+        # The reference: symplectic Euler at a quarter of its stable substep (accurate, no
+        # damping of its own) where that is affordable, else the implicit scheme.
         fine = config_at(name, 1.0 / reference_rate)
-        fine_substeps = auto_substeps(lattice_scene(fine)[2], fine.dt, 100_000)
-        by = "symplectic" if fine_substeps * reference_rate * seconds <= 200_000 else "implicit"
-        reference, _, _, _ = run_lattice(fine, seconds, scheme=by)
+        fine_substeps = 4 * auto_substeps(lattice_scene(fine)[2], fine.dt, 100_000)
+        by = "symplectic" if fine_substeps * reference_rate * seconds <= 800_000 else "implicit"
+        reference, _, _, _ = run_lattice(fine, seconds, scheme=by, substeps=(
+            fine_substeps if by == "symplectic" else None))
         for rate in steps_per_second:
             config = config_at(name, 1.0 / rate)
             model, _, dyn = lattice_scene(config)
