@@ -389,3 +389,30 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
                              "error": float(np.abs(x - reference).max() / 0.3) if stable
                              else float("nan")})
     return rows
+
+
+def plot_speed_error(spread: list[dict], path) -> None:
+    """The spread rows as a speed-versus-error plot (PNG at ``path``): each solver's max
+    relative error against the time of a full burn, one point per N, log-log. Needs
+    matplotlib (``pip install "burnsim[plot]"``)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(figsize=(7, 5), dpi=120)
+    for solver in dict.fromkeys(r["solver"] for r in spread):
+        rows = [r for r in spread if r["solver"] == solver]
+        axes.loglog([r["seconds"] for r in rows], [100 * r["max_error"] for r in rows],
+                    "o-", label=solver, markersize=3)
+        last = rows[-1]
+        axes.annotate(f"N={last['N']}", (last["seconds"], 100 * last["max_error"]),
+                      fontsize=6, xytext=(3, 0), textcoords="offset points")
+    axes.set_xlabel("time of a full burn [s]")
+    axes.set_ylabel("max relative arrival error [%]")
+    axes.set_title("flat point source: speed against error")
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=7, ncol=2)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)

@@ -31,6 +31,9 @@ def bench_suite(
                                         "on 2 cores) instead of the full one")] = False,
     json_path: Annotated[Path | None, typer.Option(
         "--json", metavar="PATH", help="also write every figure as JSON")] = None,
+    plot_path: Annotated[Path | None, typer.Option(
+        "--plot", metavar="PATH.png", help="also plot the spread solvers' speed against "
+        "error (needs matplotlib: burnsim[plot])")] = None,
 ) -> None:
     """Without a subcommand: the whole suite (spread, heat, integrators, scenes, scaling)
     as Markdown tables; each figure says what it measured."""
@@ -40,6 +43,11 @@ def bench_suite(
     from burnsim.experiments import experiment_names
 
     rerun_logs(False)
+    if plot_path is not None:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            raise fail("--plot needs matplotlib: pip install \"burnsim[plot]\"") from None
     (sizes, dense_up_to, scene_steps, scaling, scaling_steps, counts, sets, rates,
      reference_rate) = SUITES["quick" if quick else "full"]
     report: dict = {"suite": "quick" if quick else "full"}
@@ -86,6 +94,11 @@ def bench_suite(
         [str(r["N"]), f"{r['ms_per_step']:.2f}", f"{1e3 / r['ms_per_step']:.0f}",
          f"{r['peak_bytes'] / 2**20:.0f}"] for r in rows]))
     typer.echo(f"\nms/step grows as N^{exponent:.2f} (2: with the area; 1: with the front)")
+    if plot_path is not None:
+        try:
+            bench.plot_speed_error(spread, plot_path)
+        except OSError as exc:
+            raise fail(f"cannot write {plot_path}: {exc.strerror}") from None
     if json_path is not None:
         try:
             json_path.write_text(json.dumps(report, indent=1))

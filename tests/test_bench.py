@@ -29,8 +29,8 @@ def test_the_suite_writes_every_section(tmp_path, monkeypatch):
     monkeypatch.setattr(cli_bench, "SUITES", {"quick": ([32], 32, 3, [64, 128], 3, [100],
                                                         ["fig8-paper"], [30], 120)})
     monkeypatch.setattr("burnsim.experiments.experiment_names", lambda: ["spread-circle"])
-    out = tmp_path / "bench.json"
-    done = CliRunner().invoke(app, ["bench", "--quick", "--json", str(out)])
+    out, plot = tmp_path / "bench.json", tmp_path / "bench.png"
+    done = CliRunner().invoke(app, ["bench", "--quick", "--json", str(out), "--plot", str(plot)])
     assert done.exit_code == 0, done.output
     report = json.loads(out.read_text())
     assert {r["solver"] for r in report["spread"]} >= {"eikonal", "moore", "dense moore"}
@@ -39,6 +39,7 @@ def test_the_suite_writes_every_section(tmp_path, monkeypatch):
     assert [r["N"] for r in report["scaling"]["rows"]] == [64, 128]
     assert {r["scheme"] for r in report["integrators"]} == {"explicit", "symplectic",
                                                              "implicit", "projective"}
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for section in ("## Spread", "## Heat", "## Integrators", "## Scenes", "## Scaling"):
         assert section in done.stdout
 
