@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from burnsim.experiments import load_experiment
+from burnsim.scenes import TABLE_1
 from burnsim.simulate import simulate
 from burnsim.spread import arrival_times
 
@@ -228,10 +229,9 @@ def spread_rows(sizes: list[int], dense_up_to: int) -> list[dict]:
     of every front solver at each N, with scikit-fmm and the dense ndimage rules."""
     rows = []
     for cells in sizes:
-        _, exact, spacing, far = point_source_case(cells)
+        ignited, exact, spacing, far = point_source_case(cells)
         solvers = {}
         speed = np.full(exact.shape, SPEED)
-        ignited = point_source_case(cells)[0]
         for method in ("von_neumann", "moore", "eikonal"):
             started = time.perf_counter()
             times = arrival_times(speed, ignited, spacing, method=method)
@@ -328,11 +328,7 @@ def scaling_rows(sizes: list[int], steps: int) -> tuple[list[dict], float]:
 #: springs in N/mm): (mass [kg], Cdamping [kg/s], Kstructure, Kshear, Kflex [N/m]); and a
 #: set 10,000 times stiffer than paper's.
 SHIPPED_SETS = {name: (m / 100, c / 100, *(1000 * k for k in ks))
-                for name, (m, c, *ks) in {
-                    "fig8-paper": (0.45, 1.7, 0.05, 0.05, 0.05),
-                    "fig9-cloth": (1.45, 2.5, 0.3, 0.01, 0.04),
-                    "fig10-hard-paper": (10.45, 1.7, 0.5, 0.01, 0.001),
-                    "fig11-silk": (6.45, 2.5, 0.01, 0.01, 0.01)}.items()}
+                for name, (m, c, *ks) in TABLE_1.items()}
 SHIPPED_SETS["stiff (paper x 1e4)"] = (0.0045, 0.017, 5e5, 5e5, 5e5)
 
 
