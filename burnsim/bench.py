@@ -210,45 +210,97 @@ def dense_rule_times(cells: int, method: str) -> tuple[np.ndarray, float]:
         times = relaxed
 
 
-def skfmm_times(cells: int, order: int, start: str) -> tuple[np.ndarray, float]:
-    """scikit-fmm's ``travel_time`` on :func:`point_source_case`, from the source cell
-    (a zero contour half a cell around it) or from the exact times in a 4-cell disk."""
+#: The speed gradient of :func:`gradient_case` [1/s]: the speed grows from 0.25 to 0.75 m/s
+#: across the unit sheet.
+GRADIENT = 0.5
+
+
+def gradient_case(cells: int) -> tuple[np.ndarray, np.ndarray]:
+    """Flat unit sheet, speed ``v = V + G (x - x_s)`` growing along x, a point source at
+    the centre cell: (speed (N, N) [m/s], exact times (N, N) [s]). Rays bend towards the
+    faster side; the exact time is ``arccosh(1 + G^2 r^2 / (2 v_s v)) / G`` (a linear
+    speed gradient)."""
+    spacing = 1.0 / cells
+    centre = cells // 2
+    rows, cols = np.mgrid[0:cells, 0:cells]
+    dx, dy = (cols - centre) * spacing, (rows - centre) * spacing
+    speed = SPEED + GRADIENT * dx
+    exact = np.arccosh(1.0 + GRADIENT**2 * (dx**2 + dy**2) / (2.0 * SPEED * speed)) / GRADIENT
+    return speed, exact
+
+
+def case_fields(case: str, cells: int) -> tuple[np.ndarray, np.ndarray]:
+    """Speed (N, N) [m/s] and exact times (N, N) [s] of ``case`` ('uniform' or 'gradient')."""
+    if case == "gradient":
+        return gradient_case(cells)
+    _, exact, _, _ = point_source_case(cells)
+    return np.full(exact.shape, SPEED), exact
+
+
+def skfmm_times(cells: int, order: int, start: str,
+                case: str = "uniform") -> tuple[np.ndarray, float]:
+    """scikit-fmm's ``travel_time`` on a point-source ``case``, from the source cell (a
+    zero contour half a cell around it) or from a 4-cell disk, each cell then adding the
+    exact time of its nearest point of the contour."""
     import skfmm
 
-    _, exact, spacing, _ = point_source_case(cells)
+    _, distance, spacing, _ = point_source_case(cells)
+    distance = distance * SPEED
+    speed, exact = case_fields(case, cells)
     radius = (0.5 if start == "cell" else 4.0) * spacing
-    speed = np.full(exact.shape, SPEED)
+    # The exact time on the contour, at the point on the way from the source to each cell.
+    centre = cells // 2
+    rows, cols = np.mgrid[0:cells, 0:cells]
+    scale = radius / np.maximum(distance, 1e-300)
+    dx, dy = (cols - centre) * spacing * scale, (rows - centre) * spacing * scale
+    on_contour = np.full(exact.shape, radius / SPEED)
+    if case == "gradient":
+        on_contour = np.arccosh(1.0 + GRADIENT**2 * (dx**2 + dy**2)
+                                / (2.0 * SPEED * (SPEED + GRADIENT * dx))) / GRADIENT
     started = time.perf_counter()
-    times = np.asarray(skfmm.travel_time(exact * SPEED - radius, speed, dx=spacing,
-                                         order=order)) + radius / SPEED
-    return times, time.perf_counter() - started
+    times = np.asarray(skfmm.travel_time(distance - radius, speed, dx=spacing, order=order))
+    seconds = time.perf_counter() - started
+    return times + on_contour, seconds
 
 
-def spread_rows(sizes: list[int], dense_up_to: int) -> list[dict]:
+def spread_rows(sizes: list[int], dense_up_to: int,
+                cases: tuple[str, ...] = ("uniform", "gradient")) -> list[dict]:
     """Max and mean relative arrival error (cells >= 0.1 L from the source) and solve time
-    of every front solver at each N, with scikit-fmm and the dense ndimage rules."""
+    of every front solver at each N, on each point-source case, with scikit-fmm and (on
+    the uniform case) the dense ndimage rules. ``eikonal (cell)`` starts from the
+    source cell as a mask, ``eikonal (point)`` from the point, as the simulation's
+    ignition points do (factored)."""
     rows = []
-    for cells in sizes:
-        ignited, exact, spacing, far = point_source_case(cells)
-        solvers = {}
-        speed = np.full(exact.shape, SPEED)
-        for method in ("von_neumann", "moore", "eikonal"):
-            started = time.perf_counter()
-            times = arrival_times(speed, ignited, spacing, method=method)
-            solvers[method] = (times, time.perf_counter() - started)
-        if cells <= dense_up_to:
-            for method in ("von_neumann", "moore"):
-                solvers[f"dense {method}"] = dense_rule_times(cells, method)
-        try:
-            for order in (1, 2):
-                for start in ("cell", "disk"):
-                    solvers[f"skfmm o{order} {start}"] = skfmm_times(cells, order, start)
-        except ImportError:
-            pass
-        for name, (times, seconds) in solvers.items():
-            error = np.abs(times[far] - exact[far]) / exact[far]
-            rows.append({"N": cells, "solver": name, "max_error": float(error.max()),
-                         "mean_error": float(error.mean()), "seconds": seconds})
+    arrival_times(np.ones((8, 8)), np.eye(8, dtype=bool), 1.0)  # load the compiled kernel
+    for case in cases:
+        for cells in sizes:
+            ignited, _, spacing, far = point_source_case(cells)
+            speed, exact = case_fields(case, cells)
+            centre = (cells // 2 + 0.5) * spacing
+            solvers = {}
+            for name, method, points in (("von_neumann", "von_neumann", None),
+                                         ("moore", "moore", None),
+                                         ("eikonal (cell)", "eikonal", None),
+                                         ("eikonal (point)", "eikonal", [[centre, centre]])):
+                started = time.perf_counter()
+                times = arrival_times(speed, None if points else ignited, spacing,
+                                      method=method, points=points)
+                solvers[name] = (times, time.perf_counter() - started)
+            if cells <= dense_up_to and case == "uniform":
+                for method in ("von_neumann", "moore"):
+                    solvers[f"dense {method}"] = dense_rule_times(cells, method)
+            try:
+                for order in (1, 2):
+                    for start in ("cell", "disk"):
+                        solvers[f"skfmm o{order} {start}"] = skfmm_times(cells, order, start,
+                                                                         case)
+            except ImportError:
+                pass
+            for name, (times, seconds) in solvers.items():
+                error = np.abs(times[far] - exact[far]) / exact[far]
+                rows.append({"case": case, "N": cells, "solver": name,
+                             "max_error": float(error.max()),
+                             "mean_error": float(error.mean()), "seconds": seconds})
     return rows
 
 
@@ -388,27 +440,32 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
 
 
 def plot_speed_error(spread: list[dict], path) -> None:
-    """The spread rows as a speed-versus-error plot (PNG at ``path``): each solver's max
-    relative error against the time of a full burn, one point per N, log-log. Needs
-    matplotlib (``pip install "burnsim[plot]"``)."""
+    """The spread rows as speed-versus-error plots (PNG at ``path``), one panel per case:
+    each solver's max relative error against the time of a full burn, one point per N,
+    log-log. Needs matplotlib (``pip install "burnsim[plot]"``)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    figure, axes = plt.subplots(figsize=(7, 5), dpi=120)
-    for solver in dict.fromkeys(r["solver"] for r in spread):
-        rows = [r for r in spread if r["solver"] == solver]
-        axes.loglog([r["seconds"] for r in rows], [100 * r["max_error"] for r in rows],
-                    "o-", label=solver, markersize=3)
-        last = rows[-1]
-        axes.annotate(f"N={last['N']}", (last["seconds"], 100 * last["max_error"]),
-                      fontsize=6, xytext=(3, 0), textcoords="offset points")
-    axes.set_xlabel("time of a full burn [s]")
-    axes.set_ylabel("max relative arrival error [%]")
-    axes.set_title("flat point source: speed against error")
-    axes.grid(True, which="both", alpha=0.3)
-    axes.legend(fontsize=7, ncol=2)
+    cases = list(dict.fromkeys(r.get("case", "uniform") for r in spread))
+    figure, panels = plt.subplots(1, len(cases), figsize=(6 * len(cases), 5), dpi=120,
+                                  squeeze=False)
+    for axes, case in zip(panels[0], cases, strict=True):
+        chosen = [r for r in spread if r.get("case", "uniform") == case]
+        for solver in dict.fromkeys(r["solver"] for r in chosen):
+            rows = [r for r in chosen if r["solver"] == solver]
+            # An exact solver's round-off error is drawn at 1e-12 %, the bottom of the axis.
+            errors = [max(100 * r["max_error"], 1e-12) for r in rows]
+            axes.loglog([r["seconds"] for r in rows], errors, "o-", label=solver,
+                        markersize=3)
+            axes.annotate(f"N={rows[-1]['N']}", (rows[-1]["seconds"], errors[-1]),
+                          fontsize=6, xytext=(3, 0), textcoords="offset points")
+        axes.set_xlabel("time of a full burn [s]")
+        axes.set_ylabel("max relative arrival error [%]")
+        axes.set_title(f"point source, {case} speed: speed against error")
+        axes.grid(True, which="both", alpha=0.3)
+        axes.legend(fontsize=7, ncol=2)
     figure.tight_layout()
     figure.savefig(path)
     plt.close(figure)

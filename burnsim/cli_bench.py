@@ -52,11 +52,14 @@ def bench_suite(
      reference_rate) = SUITES["quick" if quick else "full"]
     report: dict = {"suite": "quick" if quick else "full"}
     spread = report["spread"] = bench.spread_rows(sizes, dense_up_to)
-    typer.echo("## Spread: flat point source, cells >= 0.1 L from it\n\nmax / mean relative "
-               "arrival error against distance / V, and the solve time of a full burn\n")
-    typer.echo(bench.markdown_table(["N", "solver", "max error", "mean error", "time [ms]"], [
-        [str(r["N"]), r["solver"], f"{100 * r['max_error']:.3f}%",
-         f"{100 * r['mean_error']:.3f}%", f"{1e3 * r['seconds']:.1f}"] for r in spread]))
+    typer.echo("## Spread: a point source at the centre of a flat unit sheet, cells >= 0.1 L "
+               "from it\n\nmax / mean relative arrival error against the exact time (uniform: "
+               "distance / V; gradient: speed 0.25 to 0.75 m/s along x, arccosh solution), and "
+               "the solve time of a full burn\n")
+    typer.echo(bench.markdown_table(
+        ["case", "N", "solver", "max error", "mean error", "time [ms]"], [
+            [r["case"], str(r["N"]), r["solver"], f"{100 * r['max_error']:.2g}%",
+             f"{100 * r['mean_error']:.2g}%", f"{1e3 * r['seconds']:.1f}"] for r in spread]))
     heat = report["heat"] = []
     for count in counts:
         exact_ms, _ = bench.particle_heat_timing(count, binned=False)

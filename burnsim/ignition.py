@@ -16,10 +16,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy import ndimage
 
 from burnsim.errors import BurnsimError
 from burnsim.grid import Grid
-from burnsim.spread import mask_seeds
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,29 @@ class Source:
     start: float
     segment: np.ndarray | None = None
     mask: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class Factor:
+    """A source's travel time on a uniform sheet, ``T0 = start + slowness * d`` [s]
+    with ``d`` the straight distance to its current position (a point, or a segment
+    between two points), which the eikonal update factors out (``T = T0 + tau``, and
+    the stencil differences ``tau``): for a uniform speed ``tau = 0`` and the front is
+    exact at any resolution, and near a source, where ``T`` has a kink the upwind
+    differences cannot follow, ``tau`` stays smooth.
+
+    Attributes:
+        cells: (2, 4) int64 — padded indices of the 4 cells around each end point.
+        weights: (2, 4) float64 — their bilinear weights: an end point's current 3D
+            position is ``sum_k weights[k] * centres[cells[k]]``.
+        start: the source's start time [s].
+        slowness: ``1 / V`` at the source when it starts [s/m].
+    """
+
+    cells: np.ndarray
+    weights: np.ndarray
+    start: float
+    slowness: float
 
 
 def load_mask(path: str | Path, rows: int, cols: int, threshold: float) -> np.ndarray:
@@ -74,21 +97,40 @@ def load_mask(path: str | Path, rows: int, cols: int, threshold: float) -> np.nd
     return mask
 
 
-def surface_point(centres: np.ndarray, spacing: float, points: np.ndarray) -> np.ndarray:
-    """3D positions ``(K, 3)`` [m] of sheet coordinates ``points`` ``(K, 2)`` [m].
-
-    Bilinear interpolation of the cell centres ``(N, M, 3)``, extrapolated
-    linearly within half a cell of the edge (exact for an affine sheet).
-    """
-    rows, cols = centres.shape[:2]
+def bilinear(rows: int, cols: int, spacing: float,
+             points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 4 cells around each of ``points`` ``(K, 2)`` [m] (sheet coordinates) and their
+    bilinear weights: ``(rows (K, 4), cols (K, 4), weights (K, 4))``, extrapolated
+    linearly within half a cell of the edge (exact for an affine sheet)."""
     fx = points[:, 0] / spacing - 0.5
     fy = points[:, 1] / spacing - 0.5
     ix = np.clip(np.floor(fx).astype(int), 0, cols - 2)
     iy = np.clip(np.floor(fy).astype(int), 0, rows - 2)
-    wx = (fx - ix)[:, None]
-    wy = (fy - iy)[:, None]
-    return ((1 - wy) * ((1 - wx) * centres[iy, ix] + wx * centres[iy, ix + 1])
-            + wy * ((1 - wx) * centres[iy + 1, ix] + wx * centres[iy + 1, ix + 1]))
+    wx, wy = fx - ix, fy - iy
+    corner_rows = np.stack([iy, iy, iy + 1, iy + 1], axis=-1)
+    corner_cols = np.stack([ix, ix + 1, ix, ix + 1], axis=-1)
+    weights = np.stack([(1 - wy) * (1 - wx), (1 - wy) * wx, wy * (1 - wx), wy * wx], axis=-1)
+    return corner_rows, corner_cols, weights
+
+
+def surface_point(centres: np.ndarray, spacing: float, points: np.ndarray) -> np.ndarray:
+    """3D positions ``(K, 3)`` [m] of sheet coordinates ``points`` ``(K, 2)`` [m]:
+    the cell centres ``(N, M, 3)`` interpolated by :func:`bilinear`."""
+    rows, cols, weights = bilinear(centres.shape[0], centres.shape[1], spacing, points)
+    return np.einsum("kc,kcx->kx", weights, centres[rows, cols])
+
+
+def segment_factor(grid: Grid, slowness: np.ndarray, segment: np.ndarray,
+                   start: float) -> Factor | None:
+    """The :class:`Factor` of a point or segment ``(2, 2)`` [m] that starts at ``start``
+    [s], with the slowness interpolated at its first end; None where the sheet
+    there does not burn (infinite slowness)."""
+    rows, cols, weights = bilinear(grid.rows, grid.cols, grid.spacing, segment)
+    cells = grid.to_padded_index(rows, cols)
+    at_start = float(weights[0] @ slowness[cells[0]])
+    if not np.isfinite(at_start):
+        return None
+    return Factor(cells.astype(np.int64), weights, float(start), at_start)
 
 
 def touched_cells(grid: Grid, segment: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -153,9 +195,35 @@ def segment_seeds(grid: Grid, centres: np.ndarray, slowness: np.ndarray,
     return index, times
 
 
+def mask_seeds(grid: Grid, centres: np.ndarray, slowness: np.ndarray, mask: np.ndarray,
+               start: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact start times near the cells of ``mask`` ``(N, M)`` bool.
+
+    Cells within ``radius`` cells of a masked cell get ``start + |x_c - x_s| / V_c``
+    (``x_s`` the nearest masked cell, 3D distance); the masked cells ``start``.
+    Returns padded indices and times [s].
+    """
+    if not mask.any():
+        return np.empty(0, np.int64), np.empty(0)
+    if radius <= 0.0:
+        rows, cols = np.nonzero(mask)
+        return grid.to_padded_index(rows, cols), np.full(rows.size, float(start))
+    distance, (near_r, near_c) = ndimage.distance_transform_edt(~mask, return_indices=True)
+    rows, cols = np.nonzero(distance <= radius)
+    centres_2d = grid.unpad(centres)
+    gap = np.linalg.norm(centres_2d[rows, cols] - centres_2d[near_r[rows, cols],
+                                                            near_c[rows, cols]], axis=-1)
+    index = grid.to_padded_index(rows, cols)
+    with np.errstate(invalid="ignore"):
+        times = start + np.where(gap > 0.0, gap * slowness[index], 0.0)
+    return index, times
+
+
 def source_seeds(source: Source, grid: Grid, centres: np.ndarray, slowness: np.ndarray,
-                 radius: float) -> tuple[np.ndarray, np.ndarray]:
-    """Start cells and times of any source (padded indices, seconds)."""
+                 radius: float) -> tuple[np.ndarray, np.ndarray, Factor | None]:
+    """Start cells and times of any source (padded indices, seconds), and the factor
+    of a point or segment (None for a mask)."""
     if source.mask is not None:
-        return mask_seeds(grid, centres, slowness, source.mask, source.start, radius)
-    return segment_seeds(grid, centres, slowness, source.segment, source.start, radius)
+        return (*mask_seeds(grid, centres, slowness, source.mask, source.start, radius), None)
+    index, times = segment_seeds(grid, centres, slowness, source.segment, source.start, radius)
+    return index, times, segment_factor(grid, slowness, source.segment, source.start)

@@ -4,7 +4,8 @@ The estimate is a sum of terms fitted to the peak resident memory of runs measur
 on a 2-core Linux machine (``burnsim`` imported and a few steps taken; the suite
 checks it within 20% on a few sizes):
 
-- the process itself (Python, NumPy, SciPy, pydantic): ``PROCESS_BYTES``;
+- the process itself (Python, NumPy, SciPy, Numba and its compiled kernels,
+  pydantic): ``PROCESS_BYTES``;
 - per padded cell, ``(N + 4)^2`` of them: ``FLAT_BYTES_PER_CELL`` for a flat
   sheet (front, speeds, states, grain), ``LATTICE_BYTES_PER_CELL`` when a lattice
   deforms it (the cells' FFD weights, positions and normals besides);
@@ -21,7 +22,7 @@ from pathlib import Path
 
 from burnsim.config import Experiment
 
-PROCESS_BYTES = 80 * 2**20
+PROCESS_BYTES = 197 * 2**20
 FLAT_BYTES_PER_CELL = 160
 LATTICE_BYTES_PER_CELL = 350
 IMPLICIT_BYTES_578 = 10.5 * 2**20

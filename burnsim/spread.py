@@ -2,10 +2,12 @@
 
 The front is an arrival-time field ``T`` [s]. A cell is *ignited* once the
 simulation time passes its arrival time; the *band* holds the cells next to
-the fire whose arrival time is still tentative. Each step relaxes the band
-(Jacobi sweeps of a local update, to a fixed point) and ignites every band
-cell whose converged arrival time falls inside the step, so arrival times
-keep sub-step precision and do not depend on ``dt``.
+the fire whose arrival time is still tentative. Each step first recomputes
+the band's times on the current geometry, then marches (Dijkstra / fast
+marching, :mod:`burnsim.marching`): the band cell with the earliest time is
+ignited while that time falls inside the step, and its neighbours' times are
+updated from the ignited cells. Arrival times keep sub-step precision, and on
+a sheet that does not move they do not depend on ``dt``.
 
 Local updates (``method``):
 
@@ -20,6 +22,17 @@ Local updates (``method``):
   along either edge. On a flat grid this is the classic second-order
   fast-marching stencil; on a curled sheet the same formula follows the
   surface (geodesic spread). The error falls with the cell size.
+
+  Near an ignition point or line the front has a kink that the upwind
+  differences cannot follow (their error there is carried downstream and
+  makes the scheme first order). So the update is *factored* (Fomel, Luo and
+  Zhao 2009): ``T = T0 + tau`` with ``T0 = start + s0 |x - x_src|`` the
+  source's straight-line time at its slowness ``s0`` (distance to the current
+  3D point, or segment), and the differences taken of the smooth ``tau`` with
+  ``grad T0`` exact: ``delta = a tau - b_tau + grad T0 . e``. On a uniform
+  sheet ``tau = 0`` and the front is exact; in a speed gradient the scheme is
+  second order. A cell takes the source of its earliest ignited neighbour;
+  cells of a mask source are not factored.
 - ``moore`` / ``von_neumann`` — the paper's rule: a neighbour ignites at
   ``T + |x_c - x_n| / V`` (slowness averaged over the edge), over 8 / 4
   neighbours. Its fronts are an octagon / a diamond at any resolution.
@@ -32,8 +45,9 @@ the burn duration goes out there. In a stepped run no arrival time is set
 before the start of the step in which the cell was reached (a slope that
 relents does not give a cell a time in the past).
 
-Cost: each step touches the band and the cells ignited in it, i.e. it grows
-with the front's length times the cells it crosses per step, not with N^2.
+Cost: each step touches the band and the cells ignited in it (``log B`` for
+the heap), i.e. it grows with the front's length times the cells it crosses
+per step, not with N^2.
 """
 
 from __future__ import annotations
@@ -43,10 +57,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from burnsim import ignition, marching
 from burnsim.grid import PAPER_CELLS, Grid
 
 METHODS = ("eikonal", "moore", "von_neumann")
-_MAX_SWEEPS = 1000
 
 
 def physical_speed(V0: float, side: float) -> float:
@@ -122,6 +136,13 @@ class Front:
         fixed: (P,) bool — start cells near an ignition whose time is exact, not relaxed.
         in_band: (P,) bool — marks the cells of ``band``.
         band: (B,) int64 — padded indices of the cells with a tentative time.
+        slot: (P,) int64 — the marching loop's scratch: each cell's place in its heap,
+            -1 between steps.
+        origin: (P,) int64 — the factor a cell's time was computed with (an index
+            into the factors), -1 for none.
+        factors: the sources' factors, stacked: cells (F, 2, 4) int64, weights
+            (F, 2, 4) float64, start (F,) float64 [s], slowness (F,) float64 [s/m]
+            (see :class:`burnsim.ignition.Factor`).
     """
 
     arrival: np.ndarray
@@ -129,15 +150,23 @@ class Front:
     fixed: np.ndarray
     in_band: np.ndarray
     band: np.ndarray
+    slot: np.ndarray
+    origin: np.ndarray
+    factors: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
     @classmethod
     def empty(cls, grid: Grid) -> Front:
         size = grid.padded_shape[0] * grid.padded_shape[1]
+        factors = (np.empty((0, 2, 4), np.int64), np.empty((0, 2, 4)), np.empty(0),
+                   np.empty(0))
         return cls(np.full(size, np.inf), np.zeros(size, bool), np.zeros(size, bool),
-                   np.zeros(size, bool), np.empty(0, np.int64))
+                   np.zeros(size, bool), np.empty(0, np.int64), np.full(size, -1, np.int64),
+                   np.full(size, -1, np.int64), factors)
 
-    def add_seeds(self, index: np.ndarray, times: np.ndarray) -> None:
-        """Start the fire at ``times`` [s] on cells ``index``.
+    def add_seeds(self, index: np.ndarray, times: np.ndarray,
+                  factor: ignition.Factor | None = None) -> None:
+        """Start the fire at ``times`` [s] on cells ``index``, from a source whose
+        ``factor`` (if any) the eikonal update factors out near it.
 
         These cells keep ``min(time, tentative time)`` from now on (exact start
         values are not relaxed: near a point source the upwind stencil's error
@@ -145,8 +174,16 @@ class Front:
         """
         fresh = ~self.ignited[index]
         index, times = index[fresh], times[fresh]
+        earlier = times < self.arrival[index]
         np.minimum.at(self.arrival, index, times)
         self.fixed[index] = True
+        if factor is not None:
+            self.origin[index[earlier]] = len(self.factors[2])
+            self.factors = tuple(np.concatenate([stack, [value]]) for stack, value in zip(
+                self.factors, (factor.cells, factor.weights, factor.start, factor.slowness),
+                strict=True))
+        else:
+            self.origin[index[earlier]] = -1
         new = np.unique(index[~self.in_band[index]])
         self.in_band[new] = True
         self.band = np.concatenate([self.band, new])
@@ -154,13 +191,15 @@ class Front:
 
 @dataclass(frozen=True)
 class SpreadKernel:
-    """A local arrival-time update over one grid.
+    """A local arrival-time update over one grid, and the loop that orders it.
 
     Attributes:
         method: one of :data:`METHODS`.
         order: 1 or 2 (eikonal only).
         stride: flat offset between rows of the padded grid.
-        offsets: (K,) neighbour offsets used for expansion and graph updates.
+        offsets: (K,) int64 neighbour offsets: the cells a burning cell can reach.
+        updates: (U,) int64 offsets of the cells whose candidate time depends on a cell.
+        rest_steps: (K,) float64 length of each of ``offsets`` at rest [cells].
         open_cells: (P,) bool — real cells (False on the border).
         burn_duration: how long a cell burns and can pass the fire on [s]; inf
             for the static solve.
@@ -176,6 +215,8 @@ class SpreadKernel:
     order: int
     stride: int
     offsets: np.ndarray
+    updates: np.ndarray
+    rest_steps: np.ndarray
     open_cells: np.ndarray
     burn_duration: float = np.inf
     rest_spacing: float = 0.0
@@ -189,183 +230,63 @@ class SpreadKernel:
             raise ValueError(f"order must be 1 or 2, got {order!r}")
         if not burn_duration > 0:
             raise ValueError(f"burn_duration must be > 0, got {burn_duration!r}")
-        neighbours = 8 if method == "moore" else 4
-        return cls(method, order, grid.stride, grid.offsets(neighbours), grid.interior_mask(),
+        offsets = grid.offsets(8 if method == "moore" else 4).astype(np.int64)
+        # A cell's eikonal candidate reads its edge neighbours, and two cells along each
+        # axis for the second order: those are the cells it is recomputed for.
+        updates = offsets
+        if method == "eikonal" and order == 2:
+            updates = np.concatenate([offsets, 2 * offsets])
+        straight = np.isin(np.abs(offsets), (1, grid.stride))
+        return cls(method, order, grid.stride, offsets, updates,
+                   np.where(straight, 1.0, np.sqrt(2.0)), grid.interior_mask(),
                    float(burn_duration), float(rest_spacing))
-
-    def update(self, arrival: np.ndarray, centres: np.ndarray, slowness: np.ndarray,
-               index: np.ndarray, since: float = -np.inf) -> np.ndarray:
-        """New arrival times [s] of cells ``index`` from their neighbours' current ones,
-        none before ``since`` [s], and none after the neighbours it comes from burnt out."""
-        with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-            if self.method == "eikonal":
-                return _eikonal(arrival, centres, slowness, index, self.stride, self.order,
-                                self.burn_duration, since, self.rest_spacing)
-            return _graph(arrival, centres, slowness, index, self.offsets, self.burn_duration,
-                          since, self.rest_spacing * self.rest_steps)
-
-    @property
-    def rest_steps(self) -> np.ndarray:
-        """Length of each neighbour offset at rest, in cells (1, or sqrt 2 diagonally)."""
-        straight = np.isin(np.abs(self.offsets), (1, self.stride))
-        return np.where(straight, 1.0, np.sqrt(2.0))
-
-
-def _graph(arrival, centres, slowness, index, offsets, burn_duration, since, rest_length):
-    """Paper's rule: ``min_n T_n + |x_c - x_n| (s_c + s_n) / 2`` over the neighbours
-    still burning then (``|x_c - x_n|`` at least ``rest_length`` (K,) [m])."""
-    nbr = index[:, None] + offsets[None, :]
-    length = np.maximum(np.linalg.norm(centres[index][:, None, :] - centres[nbr], axis=-1),
-                        rest_length)
-    travel = length * 0.5 * (slowness[index][:, None] + slowness[nbr])
-    times = np.maximum(arrival[nbr] + travel, since)
-    times = np.where(times <= arrival[nbr] + burn_duration, times, np.inf)
-    best = np.nanmin(np.where(np.isnan(times), np.inf, times), axis=1)
-    return best
-
-
-def _upwind(arrival, centres, index, offset, order, rest_spacing):
-    """Upwind data along one axis: ``delta = a T - b``, the edge vector (no shorter than
-    ``rest_spacing``), and ``T1``."""
-    t_minus, t_plus = arrival[index - offset], arrival[index + offset]
-    backward = t_minus <= t_plus
-    step = np.where(backward, -offset, offset)
-    t1 = np.minimum(t_minus, t_plus)
-    edge = centres[index] - centres[index + step]
-    if rest_spacing > 0:
-        length = np.sqrt(np.einsum("ij,ij->i", edge, edge))
-        edge = edge * np.maximum(1.0, rest_spacing / np.maximum(length, 1e-300))[:, None]
-    if order == 1:
-        return np.ones_like(t1), t1, edge, t1
-    t2 = arrival[index + 2 * step]
-    second = np.isfinite(t2) & (t2 <= t1)
-    a = np.where(second, 1.5, 1.0)
-    b = np.where(second, 2.0 * t1 - 0.5 * t2, t1)
-    return a, b, edge, t1
-
-
-def _eikonal(arrival, centres, slowness, index, stride, order, burn_duration, since,
-             rest_spacing):
-    """Upwind eikonal update on the surface (see the module docstring); a candidate
-    (never before ``since``) later than its upwind neighbours' burn-out is dropped."""
-    s = slowness[index]
-    au, bu, eu, tu = _upwind(arrival, centres, index, 1, order, rest_spacing)
-    av, bv, ev, tv = _upwind(arrival, centres, index, stride, order, rest_spacing)
-    guu = np.einsum("ij,ij->i", eu, eu)
-    gvv = np.einsum("ij,ij->i", ev, ev)
-    guv = np.einsum("ij,ij->i", eu, ev)
-    along_u = np.maximum((bu + np.sqrt(guu) * s) / au, since)
-    along_v = np.maximum((bv + np.sqrt(gvv) * s) / av, since)
-    one_d = np.minimum(np.where(along_u <= tu + burn_duration, along_u, np.inf),
-                       np.where(along_v <= tv + burn_duration, along_v, np.inf))
-
-    # Two-sided update, solved for tau = T - m so the quadratic stays well conditioned.
-    m = np.minimum(tu, tv)
-    bu_, bv_ = bu - au * m, bv - av * m
-    det = guu * gvv - guv**2
-    p, q, r = gvv / det, -guv / det, guu / det
-    qa = p * au**2 + 2 * q * au * av + r * av**2
-    qb = -2.0 * (p * au * bu_ + q * (au * bv_ + av * bu_) + r * av * bv_)
-    qc = p * bu_**2 + 2 * q * bu_ * bv_ + r * bv_**2 - s**2
-    disc = qb**2 - 4.0 * qa * qc
-    tau = (-qb + np.sqrt(disc)) / (2.0 * qa)
-    du, dv = au * tau - bu_, av * tau - bv_
-    causal = (p * du + q * dv >= 0.0) & (q * du + r * dv >= 0.0)
-    valid = (np.isfinite(tu) & np.isfinite(tv) & (det > 1e-12 * guu * gvv) & (disc >= 0.0)
-             & causal & np.isfinite(s))
-    two_d = np.maximum(m + tau, since)
-    two_d = np.where(valid & (two_d <= np.maximum(tu, tv) + burn_duration), two_d, np.inf)
-    best = np.fmin(one_d, two_d)
-    return np.where(np.isnan(best), np.inf, best)
 
 
 def advance(front: Front, kernel: SpreadKernel, centres: np.ndarray, slowness: np.ndarray,
             until: float, since: float = -np.inf) -> np.ndarray:
     """Move the front from time ``since`` to ``until`` [s]; returns the padded indices it
-    ignited. A relaxed (not start) time is never set before ``since``.
+    ignited. A computed (not start) time is never set before ``since``.
 
-    Relaxes the band to a fixed point of ``kernel``: cells whose arrival time
-    is at most ``until`` spread the band to their neighbours, and every cell
-    reached by then is ignited with its converged (sub-step) arrival time.
-    The first sweep recomputes the band on the current geometry; later sweeps
-    only lower a time, so the relaxation converges even where the second-order
-    stencil on a crumpled sheet would cycle.
+    Fast marching over the band (:func:`burnsim.marching.march`): the band's
+    times are first recomputed on the current geometry, then cells are ignited
+    in order of arrival while it is at most ``until``, each with its sub-step
+    arrival time, and their neighbours' times updated from the ignited cells.
     ``centres`` (P, 3) [m] and ``slowness`` (P,) [s/m] are padded flat arrays.
     """
-    open_ = front.band
-    tolerance = 1e-10 * (1.0 + abs(until))
-    expandable = kernel.open_cells
-    for sweep in range(_MAX_SWEEPS):
-        if open_.size == 0:
-            break
-        old = front.arrival[open_]
-        new = np.where(front.fixed[open_], old,
-                       kernel.update(front.arrival, centres, slowness, open_, since))
-        if sweep > 0:  # after one fresh pass on the current geometry, only ever decrease
-            new = np.minimum(new, old)
-        front.arrival[open_] = new
-        inside = (new <= until) | (old <= until)
-        with np.errstate(invalid="ignore"):
-            moved = inside & ~(np.abs(new - old) <= tolerance)
-        reached = open_[new <= until]
-        nbr = (reached[:, None] + kernel.offsets[None, :]).ravel()
-        nbr = nbr[expandable[nbr] & ~front.ignited[nbr] & ~front.in_band[nbr]]
-        if nbr.size == 0 and not moved.any():
-            break
-        nbr = np.unique(nbr)
-        front.in_band[nbr] = True
-        open_ = np.concatenate([open_, nbr])
-    done = front.arrival[open_] <= until
-    newly = open_[done]
-    front.ignited[newly] = True
-    front.in_band[newly] = False
-    front.band = open_[~done]
+    method = marching.EIKONAL if kernel.method == "eikonal" else marching.GRAPH
+    newly, front.band = marching.march(
+        front.arrival, front.ignited, front.fixed, front.in_band, front.slot, front.origin,
+        front.factors, front.band, np.ascontiguousarray(centres, dtype=np.float64),
+        slowness, kernel.open_cells, kernel.offsets, kernel.updates, kernel.rest_steps,
+        method, kernel.order, kernel.stride, kernel.rest_spacing, kernel.burn_duration,
+        float(since), float(until))
     return newly
 
 
-def mask_seeds(grid: Grid, centres: np.ndarray, slowness: np.ndarray, mask: np.ndarray,
-               start: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact start times near the cells of ``mask`` ``(N, M)`` bool.
-
-    Cells within ``radius`` cells of a masked cell get ``start + |x_c - x_s| / V_c``
-    (``x_s`` the nearest masked cell, 3D distance); the masked cells ``start``.
-    Returns padded indices and times [s].
-    """
-    if not mask.any():
-        return np.empty(0, np.int64), np.empty(0)
-    if radius <= 0.0:
-        rows, cols = np.nonzero(mask)
-        return grid.to_padded_index(rows, cols), np.full(rows.size, float(start))
-    distance, (near_r, near_c) = ndimage.distance_transform_edt(~mask, return_indices=True)
-    rows, cols = np.nonzero(distance <= radius)
-    centres_2d = grid.unpad(centres)
-    gap = np.linalg.norm(centres_2d[rows, cols] - centres_2d[near_r[rows, cols],
-                                                            near_c[rows, cols]], axis=-1)
-    index = grid.to_padded_index(rows, cols)
-    with np.errstate(invalid="ignore"):
-        times = start + np.where(gap > 0.0, gap * slowness[index], 0.0)
-    return index, times
-
-
-def arrival_times(speed: np.ndarray, ignited: np.ndarray, spacing: float, *,
+def arrival_times(speed: np.ndarray, ignited: np.ndarray | None, spacing: float, *,
                   method: str = "eikonal", surface: np.ndarray | None = None,
-                  order: int = 2, start_radius: float = 4.0) -> np.ndarray:
+                  order: int = 2, start_radius: float = 4.0,
+                  points: np.ndarray | None = None) -> np.ndarray:
     """Static solve: arrival times ``(N, M)`` [s] from sources ignited at t = 0.
 
     Args:
         speed: (N, M) float [m/s], finite and >= 0; 0 never burns.
-        ignited: (N, M) bool, the cells burning at t = 0.
+        ignited: (N, M) bool, the cells burning at t = 0 (a mask source), or None.
         spacing: cell size [m] of the flat grid (used when ``surface`` is None).
         method: ``eikonal`` (default), ``moore`` or ``von_neumann``.
         surface: optional (N, M, 3) cell-centre positions [m]; default the flat grid.
         order: eikonal upwind order, 1 or 2.
         start_radius: eikonal only: cells within this many cells of a source
             start from their exact straight-line time (0 for the graph rules).
+        points: optional (K, 2) point sources in sheet coordinates [m], as the
+            simulation's ignition points (the eikonal update factors each out).
 
-    Returns inf where the fire never arrives. Runs the same kernels as the
-    time-stepped simulation, in windows of about one cell of travel.
+    Returns inf where the fire never arrives. Runs the same kernel as the
+    time-stepped simulation, in one march.
     """
     speed = np.asarray(speed, dtype=float)
+    if ignited is None:
+        ignited = np.zeros(speed.shape, bool)
     ignited = np.asarray(ignited, dtype=bool)
     if speed.ndim != 2 or ignited.shape != speed.shape:
         raise ValueError(f"speed and ignited must be equal 2D shapes, got {speed.shape} "
@@ -384,14 +305,10 @@ def arrival_times(speed: np.ndarray, ignited: np.ndarray, spacing: float, *,
     slowness = grid.pad(slowness_of(speed), np.inf)
     front = Front.empty(grid)
     radius = start_radius if method == "eikonal" else 0.0
-    front.add_seeds(*mask_seeds(grid, centres, slowness, ignited, 0.0, radius))
-    fastest = float(speed.max())
-    window = spacing / fastest if fastest > 0 else np.inf
-    now = 0.0
-    while front.band.size:
-        earliest = float(front.arrival[front.band].min())
-        if not np.isfinite(earliest):
-            break
-        now = max(now + window, earliest)
-        advance(front, kernel, centres, slowness, now)
+    if ignited.any():
+        front.add_seeds(*ignition.mask_seeds(grid, centres, slowness, ignited, 0.0, radius))
+    for point in np.zeros((0, 2)) if points is None else np.asarray(points, dtype=float):
+        source = ignition.Source(0.0, segment=np.array([point, point]))
+        front.add_seeds(*ignition.source_seeds(source, grid, centres, slowness, radius))
+    advance(front, kernel, centres, slowness, np.inf)
     return np.where(grid.unpad(front.ignited), grid.unpad(front.arrival), np.inf)

@@ -33,7 +33,8 @@ def test_the_suite_writes_every_section(tmp_path, monkeypatch):
     done = CliRunner().invoke(app, ["bench", "--quick", "--json", str(out), "--plot", str(plot)])
     assert done.exit_code == 0, done.output
     report = json.loads(out.read_text())
-    assert {r["solver"] for r in report["spread"]} >= {"eikonal", "moore", "dense moore"}
+    assert {r["solver"] for r in report["spread"]} >= {"eikonal (cell)", "eikonal (point)", "moore",
+                                                          "dense moore"}
     assert [h["particles"] for h in report["heat"]] == [100]
     assert [s["experiment"] for s in report["scenes"]] == ["spread-circle"]
     assert [r["N"] for r in report["scaling"]["rows"]] == [64, 128]

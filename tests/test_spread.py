@@ -44,6 +44,31 @@ def test_eikonal_converges_and_beats_scikit_fmm():
         assert errors[n] <= flat_error(n, "skfmm")  # scikit-fmm's order-2 travel time
 
 
+def factored_error(n: int, case: str) -> float:
+    """Max relative error of the point source solved as an ignition point (factored)."""
+    h, _, _, far = point_source(n)
+    speed, exact = bench.case_fields(case, n)
+    centre = (n // 2 + 0.5) * h
+    times = arrival_times(speed, None, h, points=[[centre, centre]])
+    return max_relative_error(times, exact, far)
+
+
+def test_a_factored_point_source_is_exact_on_a_uniform_sheet():
+    for n in (64, 256):
+        assert factored_error(n, "uniform") <= 1e-12
+
+
+def test_a_factored_point_source_converges_at_second_order_in_a_speed_gradient():
+    # v = 0.25 .. 0.75 m/s across the sheet: curved rays, exact arccosh times.
+    errors = {n: factored_error(n, "gradient") for n in (128, 256, 512)}
+    assert errors[128] / errors[256] >= 3.0  # second order: 4x per halving of h
+    assert errors[256] / errors[512] >= 3.0
+    for n in (256, 512):  # at least as accurate as scikit-fmm's best set-up
+        sk, _ = bench.skfmm_times(n, 2, "disk", "gradient")
+        _, exact = bench.case_fields("gradient", n)
+        assert errors[n] <= max_relative_error(sk, exact, point_source(n)[3])
+
+
 def test_eikonal_follows_a_sheet_bent_into_a_cylinder():
     n, radius = 256, 0.35
     h, ignited, distance, far = point_source(n)
@@ -98,7 +123,7 @@ def test_line_source_matches_the_distance_to_the_segment(small_config):
 
 
 def centred_circle(small_config, cells, dt, steps):
-    x = (cells // 2 + 0.5) / cells  # a cell centre, so the mask solve starts at the same point
+    x = (cells // 2 + 0.5) / cells  # a cell centre
     return small_config("spread-circle", cells=cells, steps=steps,
                         extra=[f"dt={dt}", f"ignition.points.0.x={x}", f"ignition.points.0.y={x}"])
 
@@ -110,12 +135,15 @@ def test_stepped_front_matches_the_static_solver(small_config):
     stepped = grid.unpad(result.state.front.arrival)
     ignited = grid.unpad(result.state.front.ignited)
     speed = np.full((64, 64), config.sheet.material.V0 * config.sheet.side / 128)
-    source = np.zeros((64, 64), bool)
-    source[32, 32] = True
-    static = arrival_times(speed, source, grid.spacing)
+    point = config.ignition.points[0]
+    static = arrival_times(speed, None, grid.spacing, points=[[point.x, point.y]])
     assert np.array_equal(ignited, static <= result.state.time)
     assert np.max(np.abs(stepped[ignited] - static[ignited])) <= config.dt
     assert np.max(np.abs(stepped[ignited] - static[ignited])) <= 1e-6
+    # A point on a uniform flat sheet: the factored front is exact, stepped as well.
+    _, _, _, far = point_source(64)
+    exact = np.linalg.norm(grid.flat_centres()[..., :2] - [point.x, point.y], axis=-1) / speed
+    assert np.max(np.abs(stepped - exact)[ignited & far]) <= 1e-9
 
 
 def test_halving_dt_does_not_move_the_front(small_config):
