@@ -257,7 +257,7 @@ class Integrator(Strict):
     max_iterations: int = Field(
         200, ge=1, le=100_000, description="implicit: most CG iterations per step [1]")
     refactor_after: int = Field(
-        20, ge=1, le=100_000,
+        10, ge=1, le=100_000,
         description="implicit: rebuild the LU preconditioner when CG needed more "
                     "iterations than this [1]")
 

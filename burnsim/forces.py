@@ -6,26 +6,37 @@ unless it says otherwise; springs are (S, 2) vertex pairs.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 
-def scatter(index: np.ndarray, values: np.ndarray, count: int) -> np.ndarray:
-    """Sum rows of ``values`` (K, 3) into ``count`` bins by ``index`` (K,): (count, 3)."""
-    flat = (index[:, None] * 3 + np.arange(3)[None, :]).ravel()
-    return np.bincount(flat, weights=values.ravel(), minlength=3 * count).reshape(count, 3)
+@njit(cache=True, error_model="numpy")
+def _spring_forces(x, springs, rest_length, stiffness):
+    force = np.zeros_like(x)
+    for s in range(springs.shape[0]):
+        a, b = springs[s, 0], springs[s, 1]
+        dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)
+        pull = stiffness[s] * (length - rest_length[s]) / max(length, 1e-300)
+        force[a, 0] += pull * dx
+        force[a, 1] += pull * dy
+        force[a, 2] += pull * dz
+        force[b, 0] -= pull * dx
+        force[b, 1] -= pull * dy
+        force[b, 2] -= pull * dz
+    return force
 
 
 def spring_forces(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray,
                   stiffness: np.ndarray) -> np.ndarray:
     """Hooke springs (eq. 10's F_spring): ``k (l - l0) e`` on the first end, opposite on the other.
 
-    ``rest_length`` (S,) [m], ``stiffness`` (S,) [N/m].
+    ``rest_length`` (S,) [m], ``stiffness`` (S,) [N/m]. A compiled loop over the springs.
     """
-    delta = x[springs[:, 1]] - x[springs[:, 0]]
-    length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
-    pull = (stiffness * (length - rest_length) / np.maximum(length, 1e-300))[:, None] * delta
-    ends = np.concatenate([springs[:, 0], springs[:, 1]])
-    return scatter(ends, np.concatenate([pull, -pull]), len(x))
+    return _spring_forces(x, springs, np.asarray(rest_length, dtype=np.float64),
+                          np.asarray(stiffness, dtype=np.float64))
 
 
 def spring_strain(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray) -> np.ndarray:
@@ -93,30 +104,51 @@ def ground_contact(x: np.ndarray, height: float | None) -> None:
     layers[:, :, 2] += lift[None, :]
 
 
+@njit(cache=True, error_model="numpy")
+def _limit_stretch(x, springs, rest_length, limit, inverse_mass, passes):
+    count = x.shape[0]
+    correction = np.zeros_like(x)
+    held = np.zeros(count)
+    for _ in range(passes):
+        correction[:] = 0.0
+        held[:] = 0.0
+        over = 0
+        for s in range(springs.shape[0]):
+            a, b = springs[s, 0], springs[s, 1]
+            share = inverse_mass[a] + inverse_mass[b]
+            dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+            length = math.sqrt(dx * dx + dy * dy + dz * dz)
+            excess = length - (1.0 + limit) * rest_length[s]
+            if not (excess > 0.0 and share > 0.0):
+                continue
+            over += 1
+            amount = excess / (length * share)
+            held[a] += 1.0
+            held[b] += 1.0
+            wa, wb = amount * inverse_mass[a], amount * inverse_mass[b]
+            correction[a, 0] += wa * dx
+            correction[a, 1] += wa * dy
+            correction[a, 2] += wa * dz
+            correction[b, 0] -= wb * dx
+            correction[b, 1] -= wb * dy
+            correction[b, 2] -= wb * dz
+        if over == 0:
+            return
+        for v in range(count):
+            if held[v] > 0.0:
+                for axis in range(3):
+                    x[v, axis] += correction[v, axis] / held[v]
+
+
 def limit_stretch(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray, limit: float,
                   inverse_mass: np.ndarray, passes: int = 4) -> None:
     """Provot's deformation constraint: shorten springs strained past ``limit`` (in place).
 
     Each pass moves both ends of every over-stretched spring toward each other,
     split by inverse mass (pinned vertices do not move), averaged over the
-    springs that pull a vertex.
+    springs that pull a vertex: a Jacobi projection (a vertex held by many springs
+    moves by the mean of their corrections, not the sum, which overshoots and
+    diverges).
     """
-    count = len(x)
-    w0, w1 = inverse_mass[springs[:, 0]], inverse_mass[springs[:, 1]]
-    share = w0 + w1
-    movable = share > 0
-    for _ in range(passes):
-        delta = x[springs[:, 1]] - x[springs[:, 0]]
-        length = np.linalg.norm(delta, axis=1)
-        excess = length - (1.0 + limit) * rest_length
-        over = (excess > 0) & movable
-        if not over.any():
-            return
-        direction = delta[over] / length[over, None]
-        amount = excess[over, None] * direction / share[over, None]
-        # Jacobi projection averaged per vertex: a vertex held by many springs moves by
-        # the mean of their corrections, not the sum (the sum overshoots and diverges).
-        ends = np.concatenate([springs[over, 0], springs[over, 1]])
-        held = np.maximum(np.bincount(ends, minlength=count), 1)[:, None]
-        x += scatter(springs[over, 0], amount * w0[over, None], count) / held
-        x -= scatter(springs[over, 1], amount * w1[over, None], count) / held
+    _limit_stretch(x, np.ascontiguousarray(springs), np.asarray(rest_length, np.float64),
+                   float(limit), np.asarray(inverse_mass, np.float64), int(passes))

@@ -15,11 +15,14 @@ length and ``l0`` its rest length, the 3 x 3 block is
 (the transverse term of a compressed spring is dropped, so ``K`` stays positive
 semi-definite and the system positive definite: stable at any step).
 
-The system is solved matrix-free by conjugate gradients, preconditioned with a
-sparse LU factorisation of the same system taken at an earlier step. The
-sheet's shape, masses and stiffness change slowly, so an old factor stays a
-good preconditioner; it is rebuilt when CG needs more than ``refactor_after``
-iterations (and on the first step, or when ``h`` or the pinned set changes).
+The system is solved matrix-free (compiled loops over the springs) by
+conjugate gradients from the last step's ``dv``, preconditioned with a sparse
+LU factorisation of the same system taken at an earlier step. The sheet's
+shape, masses and stiffness change slowly, so an old factor stays a good
+preconditioner; it is rebuilt when CG needs more than ``refactor_after``
+iterations (and on the first step, or when ``h`` or the pinned set changes):
+each CG iteration applies the factor (about 0.5 ms for a 17 x 17 x 2 lattice),
+a factorisation costs some 40 of them.
 Contact with the ground is part of the solve (as in Baraff and Witkin's
 filtered CG): a vertex resting on the ground plane has its vertical velocity
 held at zero within the step, unless the table would have to pull it down to
@@ -35,35 +38,59 @@ curl held against gravity) is the true equilibrium of the springs.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
-from burnsim.forces import scatter, spring_forces
+from burnsim.forces import spring_forces
 
 #: A vertex this close above the ground plane [m] rests on it (round-off of the
 #: ground projection, which puts it exactly there).
 GROUND_TOLERANCE = 1e-9
 
 
+@njit(cache=True, error_model="numpy")
+def _spring_blocks(x, springs, rest_length, stiffness):
+    blocks = np.empty((springs.shape[0], 3, 3))
+    for s in range(springs.shape[0]):
+        a, b = springs[s, 0], springs[s, 1]
+        e = (x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2])
+        length = max(math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), 1e-300)
+        transverse = max(0.0, 1.0 - rest_length[s] / length)
+        for i in range(3):
+            for j in range(3):
+                outer = e[i] * e[j] / (length * length)
+                blocks[s, i, j] = stiffness[s] * (outer + transverse * ((i == j) - outer))
+    return blocks
+
+
 def spring_blocks(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray,
                   stiffness: np.ndarray) -> np.ndarray:
     """The springs' stiffness blocks ``K_s`` (S, 3, 3) [N/m] at positions ``x`` (V, 3)."""
-    delta = x[springs[:, 1]] - x[springs[:, 0]]
-    length = np.maximum(np.linalg.norm(delta, axis=1), 1e-300)
-    e = delta / length[:, None]
-    outer = e[:, :, None] * e[:, None, :]
-    transverse = np.maximum(0.0, 1.0 - rest_length / length)[:, None, None]
-    return stiffness[:, None, None] * (outer + transverse * (np.eye(3)[None] - outer))
+    return _spring_blocks(x, springs, np.asarray(rest_length, np.float64),
+                          np.asarray(stiffness, np.float64))
+
+
+@njit(cache=True, error_model="numpy")
+def _apply_blocks(blocks, springs, p):
+    out = np.zeros_like(p)
+    for s in range(springs.shape[0]):
+        a, b = springs[s, 0], springs[s, 1]
+        for i in range(3):
+            pull = (blocks[s, i, 0] * (p[a, 0] - p[b, 0]) + blocks[s, i, 1] * (p[a, 1] - p[b, 1])
+                    + blocks[s, i, 2] * (p[a, 2] - p[b, 2]))
+            out[a, i] += pull
+            out[b, i] -= pull
+    return out
 
 
 def apply_stiffness(blocks: np.ndarray, springs: np.ndarray, p: np.ndarray) -> np.ndarray:
     """``K p`` (V, 3) for a displacement-like field ``p`` (V, 3)."""
-    pull = np.einsum("sij,sj->si", blocks, p[springs[:, 0]] - p[springs[:, 1]])
-    ends = np.concatenate([springs[:, 0], springs[:, 1]])
-    return scatter(ends, np.concatenate([pull, -pull]), len(p))
+    return _apply_blocks(blocks, springs, np.ascontiguousarray(p, dtype=np.float64))
 
 
 def assemble(blocks: np.ndarray, springs: np.ndarray, diagonal: np.ndarray,
@@ -119,10 +146,13 @@ class ImplicitSolver:
         self.stale = True
         self.factorisations = 0
         self.report = SolveReport()
+        self.previous: np.ndarray | None = None  # the last step's dv (3V,)
 
     def _factor(self, system_of, active: np.ndarray, h: float) -> None:
         system = system_of()
-        self.lu = splu(system[active][:, active].tocsc())
+        # The system is symmetric positive definite: no pivoting, a symmetric ordering.
+        self.lu = splu(system[active][:, active].tocsc(), permc_spec="MMD_AT_PLUS_A",
+                       diag_pivot_thresh=0.0, options={"SymmetricMode": True})
         self.factored_h = h
         self.position_in_factor = np.full(system.shape[0], -1)
         self.position_in_factor[active] = np.arange(len(active))
@@ -202,23 +232,26 @@ class ImplicitSolver:
             z[known] = self.lu.solve(r)[position[known]]
             return z
 
+        # From the last step's change: the sheet's motion changes little in a step.
+        start = None if self.previous is None else self.previous[active]
         solution, iterations, residual = conjugate_gradient(
-            matvec, precondition, rhs[active], self.tolerance, self.max_iterations, scale)
+            matvec, precondition, rhs[active], self.tolerance, self.max_iterations, scale, start)
         change = np.zeros(size)
         change[active] = solution
+        self.previous = change
         return change, iterations, residual
 
 
 def conjugate_gradient(matvec, precondition, b: np.ndarray, tolerance: float,
-                       max_iterations: int,
-                       scale: float | None = None) -> tuple[np.ndarray, int, float]:
-    """Preconditioned CG from zero until ``|r| <= tolerance * scale`` (default ``|b|``):
-    ``(solution, iterations, residual / scale)``."""
+                       max_iterations: int, scale: float | None = None,
+                       start: np.ndarray | None = None) -> tuple[np.ndarray, int, float]:
+    """Preconditioned CG from ``start`` (default zero) until ``|r| <= tolerance * scale``
+    (default ``|b|``): ``(solution, iterations, residual / scale)``."""
     norm_b = float(np.linalg.norm(b)) if scale is None else scale
-    solution = np.zeros_like(b)
-    if norm_b == 0.0 or float(np.linalg.norm(b)) <= tolerance * norm_b:
+    solution = np.zeros_like(b) if start is None else start.copy()
+    residual = b - matvec(solution) if start is not None else b.copy()
+    if norm_b == 0.0 or float(np.linalg.norm(residual)) <= tolerance * norm_b:
         return solution, 0, 0.0
-    residual = b.copy()
     z = precondition(residual)
     direction = z.copy()
     rz = float(residual @ z)

@@ -150,38 +150,28 @@ def comparison(model: Model, state: State) -> dict[str, float]:
     return found
 
 
-def max_out_of_plane(model: Model, state: State) -> float:
-    """Largest displacement of a cell centre along its rest normal, either way [m]
-    (cells not burnt; 0 once all have burnt)."""
-    return _or_zero(np.abs(_normal_displacement(model, state)), np.max)
-
-
-def lift(model: Model, state: State) -> float:
-    """Largest rise along the rest normal of the material still on the sheet [m]
-    (cells not burnt; 0 once all have burnt): how far a curl lifts the sheet."""
-    return _or_zero(_normal_displacement(model, state), np.max)
-
-
-def mean_height(model: Model, state: State) -> float:
-    """Mean displacement of the cell centres along the rest normal [m] (cells not burnt)."""
-    return _or_zero(_normal_displacement(model, state), np.mean)
+def displacement_statistics(model: Model, state: State) -> dict[str, float]:
+    """From one evaluation of the cells' displacement along their rest normals (cells not
+    burnt; 0 once all have burnt) [m]: ``max_out_of_plane``, the largest either way;
+    ``lift``, the largest rise of the material still on the sheet (how far a curl lifts
+    it); ``mean_height``, the mean."""
+    moved = _normal_displacement(model, state)
+    return {"max_out_of_plane": _or_zero(np.abs(moved), np.max),
+            "lift": _or_zero(moved, np.max), "mean_height": _or_zero(moved, np.mean)}
 
 
 def _or_zero(values: np.ndarray, reduce: Callable[[np.ndarray], float]) -> float:
     return float(reduce(values)) if values.size else 0.0
 
 
-LATTICE_METRICS: dict[str, Metric] = {
-    "kinetic_energy": kinetic_energy,
-    "max_out_of_plane": max_out_of_plane,
-    "lift": lift,
-    "mean_height": mean_height,
-}
-
-
 def evaluate(model: Model, state: State) -> dict[str, float]:
     """Every metric defined for the scene, by name (groups share their computation)."""
     values = {name: fn(model, state) for name, fn in scene_metrics(model).items()}
+    if model.lattice is not None:
+        moved = displacement_statistics(model, state)
+        if state.baseline is not None:
+            del moved["max_out_of_plane"]  # per sheet, in comparison()
+        values.update(moved)
     if state.baseline is not None:
         values.update(comparison(model, state))
     elif model.lattice is not None:
@@ -217,10 +207,8 @@ def scene_metrics(model: Model) -> dict[str, Metric]:
     if model.point_source is not None:
         chosen["front_radius"] = front_radius
     if model.lattice is not None:
-        chosen.update(LATTICE_METRICS)
+        chosen["kinetic_energy"] = kinetic_energy
         chosen["heat_delivered"] = heat_delivered
-        if model.lattice.physics.model == "both":
-            del chosen["max_out_of_plane"]  # per sheet, in comparison()
     if model.particles is not None:
         chosen["particle_count"] = particle_count
         chosen["particle_temperature"] = particle_temperature

@@ -52,9 +52,11 @@ per step, not with N^2.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 from burnsim import ignition, marching
@@ -86,16 +88,36 @@ def base_speed(V0: float, side: float, shape: tuple[int, int], spacing: float,
     return speed
 
 
+@njit(cache=True, error_model="numpy")
+def _cell_normals(centres):
+    rows, cols = centres.shape[0], centres.shape[1]
+    normals = np.empty_like(centres)
+    for r in range(rows):
+        up, down = min(r + 1, rows - 1), max(r - 1, 0)
+        for c in range(cols):
+            right, left = min(c + 1, cols - 1), max(c - 1, 0)
+            # np.gradient's differences: central inside, one-sided at the edges.
+            ux = (centres[r, right, 0] - centres[r, left, 0]) / (right - left)
+            uy = (centres[r, right, 1] - centres[r, left, 1]) / (right - left)
+            uz = (centres[r, right, 2] - centres[r, left, 2]) / (right - left)
+            vx = (centres[up, c, 0] - centres[down, c, 0]) / (up - down)
+            vy = (centres[up, c, 1] - centres[down, c, 1]) / (up - down)
+            vz = (centres[up, c, 2] - centres[down, c, 2]) / (up - down)
+            nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+            length = max(math.sqrt(nx * nx + ny * ny + nz * nz), 1e-300)
+            normals[r, c, 0] = nx / length
+            normals[r, c, 1] = ny / length
+            normals[r, c, 2] = nz / length
+    return normals
+
+
 def cell_normals(centres: np.ndarray) -> np.ndarray:
     """Unit normals ``(N, M, 3)`` of a sheet from its cell centres ``(N, M, 3)`` [m].
 
-    ``n = x_u x x_v`` with central differences (one-sided at the edges).
+    ``n = x_u x x_v`` with central differences (one-sided at the edges), in one
+    compiled pass over the cells.
     """
-    along_x = np.gradient(centres, axis=1)
-    along_y = np.gradient(centres, axis=0)
-    normal = np.cross(along_x, along_y)
-    length = np.linalg.norm(normal, axis=-1, keepdims=True)
-    return normal / np.maximum(length, 1e-300)
+    return _cell_normals(np.ascontiguousarray(centres, dtype=np.float64))
 
 
 def slope_squared(normals: np.ndarray, rest_normals: np.ndarray) -> np.ndarray:

@@ -61,15 +61,17 @@ def test_binning_dense_sources_merges_many():
     assert strength.sum() == len(sources)
 
 
-def test_sums_over_blocks_of_sources_equal_the_whole_sum(monkeypatch):
-    """Memory stays bounded by summing over blocks of sources; the sums do not change."""
+def test_compiled_sums_equal_the_equations_written_out():
+    """Eqs. (2) and (3) as distance matrices in double precision, against the compiled
+    single-precision pair loops."""
     rng = np.random.default_rng(3)
-    vertices, sources = rng.random((40, 3)), rng.random((1000, 3))
-    temperature = 300 + 900 * rng.random(1000)
-    whole = (heat.heat_received(sources, temperature, vertices, 0.1, 0.02, 0.03),
-             heat.pyrolysis_received(sources, vertices, 1.0, 0.02, 0.03))
-    monkeypatch.setattr(heat, "BLOCK_PAIRS", 40 * 7)  # 7 sources a block, the last partial
-    blocked = (heat.heat_received(sources, temperature, vertices, 0.1, 0.02, 0.03),
-               heat.pyrolysis_received(sources, vertices, 1.0, 0.02, 0.03))
-    for a, b in zip(whole, blocked, strict=True):
-        np.testing.assert_allclose(b, a, rtol=1e-12)
+    vertices, sources = rng.random((40, 3)), rng.random((10_000, 3))
+    temperature = 300 + 900 * rng.random(10_000)
+    count = rng.integers(1, 4, 10_000).astype(float)
+    distance = np.linalg.norm(vertices[:, None, :] - sources[None, :, :], axis=-1)
+    heat_sum = 0.1 * 0.03 * (temperature / (4 * np.pi * (distance + 0.02) ** 2)).sum(axis=1)
+    pyrolysis = 1.0 * 0.03 * (count / np.maximum(distance, 0.02)).sum(axis=1)
+    np.testing.assert_allclose(heat.heat_received(sources, temperature, vertices, 0.1, 0.02,
+                                                  0.03), heat_sum, rtol=1e-5)
+    np.testing.assert_allclose(heat.pyrolysis_received(sources, vertices, 1.0, 0.02, 0.03,
+                                                       count), pyrolysis, rtol=1e-5)
