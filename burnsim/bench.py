@@ -449,6 +449,10 @@ def plot_speed_error(spread: list[dict], path) -> None:
     import matplotlib.pyplot as plt
 
     cases = list(dict.fromkeys(r.get("case", "uniform") for r in spread))
+    # One colour per solver in every panel.
+    solvers = list(dict.fromkeys(r["solver"] for r in spread))
+    palette = plt.get_cmap("tab20" if len(solvers) > 10 else "tab10")
+    colour = {solver: palette(k) for k, solver in enumerate(solvers)}
     figure, panels = plt.subplots(1, len(cases), figsize=(6 * len(cases), 5), dpi=120,
                                   squeeze=False)
     for axes, case in zip(panels[0], cases, strict=True):
@@ -458,7 +462,7 @@ def plot_speed_error(spread: list[dict], path) -> None:
             # An exact solver's round-off error is drawn at 1e-12 %, the bottom of the axis.
             errors = [max(100 * r["max_error"], 1e-12) for r in rows]
             axes.loglog([r["seconds"] for r in rows], errors, "o-", label=solver,
-                        markersize=3)
+                        markersize=3, color=colour[solver])
             axes.annotate(f"N={rows[-1]['N']}", (rows[-1]["seconds"], errors[-1]),
                           fontsize=6, xytext=(3, 0), textcoords="offset points")
         axes.set_xlabel("time of a full burn [s]")
