@@ -39,6 +39,7 @@ import uuid
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -134,6 +135,22 @@ def grid_lines(lattice) -> tuple[np.ndarray, np.ndarray]:
     return points, springs
 
 
+def line_strips(points: np.ndarray, breaks: np.ndarray) -> pa.ListArray:
+    """Polylines of ``points`` (L, 3) float32 [m], a new one starting at each index of
+    ``breaks`` (sorted), as the Arrow array Rerun stores: built from the flat points
+    and the strips' offsets at once (Rerun converts a list of arrays strip by strip,
+    which cost 4 ms a frame for a 17 x 17 lattice cut by the fire)."""
+    offsets = np.concatenate([[0], breaks, [len(points)]]).astype(np.int32)
+    flat = pa.FixedSizeListArray.from_arrays(pa.array(points.reshape(-1), pa.float32()), 3)
+    kind = rr.components.LineStrip3DBatch._ARROW_DATATYPE
+    return pa.ListArray.from_arrays(pa.array(offsets), flat.cast(kind.value_type), type=kind)
+
+
+#: How the lattice is drawn: bottom vertices as blue points, the top layer as red lines
+#: (colour as RGB, radius [m]).
+LATTICE_VERTEX_COLOUR, LATTICE_VERTEX_RADIUS = (90, 140, 255), 0.0015
+LATTICE_LINE_COLOUR, LATTICE_LINE_RADIUS = (235, 120, 100), 0.0004
+
 #: Namespace of the blueprint's container and view ids.
 BLUEPRINT_NAMESPACE = uuid.uuid5(uuid.NAMESPACE_URL, "https://burnsim/blueprint")
 
@@ -223,6 +240,11 @@ class RerunRecorder(Recorder):
             self._log_particle_style(model)
         if model.lattice is not None:
             self._strip_points, self._strip_springs = grid_lines(model.lattice)
+            for prefix, _ in self._sheets:  # the lattice's style, once: colours and sizes
+                stream.log(f"{prefix}/lattice/vertices", rr.Points3D.from_fields(
+                    colors=LATTICE_VERTEX_COLOUR, radii=LATTICE_VERTEX_RADIUS), static=True)
+                stream.log(f"{prefix}/lattice/springs", rr.LineStrips3D.from_fields(
+                    colors=LATTICE_LINE_COLOUR, radii=LATTICE_LINE_RADIUS), static=True)
 
     def frame(self, model: Model, state: State, metrics: dict[str, float]) -> None:
         stream = self.stream
@@ -279,14 +301,13 @@ class RerunRecorder(Recorder):
         held = np.zeros(len(x), bool)
         held[model.lattice.springs[live].ravel()] = True
         bottom = held[:model.lattice.couples]
-        self.stream.log(f"{prefix}/lattice/vertices", rr.Points3D(
-            x[:model.lattice.couples][bottom], colors=(90, 140, 255), radii=0.0015))
+        self.stream.log(f"{prefix}/lattice/vertices", rr.Points3D.from_fields(
+            positions=x[:model.lattice.couples][bottom]))
         # The grid lines, broken where a spring has burnt.
         cut = self._strip_springs < 0
         cut[~cut] = ~live[self._strip_springs[~cut]]
-        strips = np.split(x[self._strip_points], np.flatnonzero(cut) + 1)
-        self.stream.log(f"{prefix}/lattice/springs", rr.LineStrips3D(
-            strips, colors=(235, 120, 100), radii=0.0004))
+        self.stream.log(f"{prefix}/lattice/springs", rr.LineStrips3D.from_fields(
+            strips=line_strips(x[self._strip_points], np.flatnonzero(cut) + 1)))
 
     def _log_particles(self, model: Model, state: State) -> None:
         """Live particles: positions and a temperature band each (2 bytes; the band's
