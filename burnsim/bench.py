@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -18,6 +19,16 @@ from burnsim.simulate import simulate
 from burnsim.spread import arrival_times
 
 SPEED = 0.5  # m/s, on a unit sheet
+
+
+def timed(solve, repeats: int) -> tuple[object, float]:
+    """``solve()``'s result and the median of ``repeats`` wall times of it [s]."""
+    seconds = []
+    for _ in range(max(1, repeats)):
+        started = time.perf_counter()
+        result = solve()
+        seconds.append(time.perf_counter() - started)
+    return result, float(np.median(seconds))
 
 
 @dataclass(frozen=True)
@@ -264,12 +275,14 @@ def skfmm_times(cells: int, order: int, start: str,
 
 
 def spread_rows(sizes: list[int], dense_up_to: int,
-                cases: tuple[str, ...] = ("uniform", "gradient")) -> list[dict]:
+                cases: tuple[str, ...] = ("uniform", "gradient"),
+                repeats: int = 3) -> list[dict]:
     """Max and mean relative arrival error (cells >= 0.1 L from the source) and solve time
-    of every front solver at each N, on each point-source case, with scikit-fmm and (on
-    the uniform case) the dense ndimage rules. ``eikonal (cell)`` starts from the
-    source cell as a mask, ``eikonal (point)`` from the point, as the simulation's
-    ignition points do (factored)."""
+    (the median of ``repeats`` solves up to N = 1024, one above) of every front solver at
+    each N, on each point-source case, with scikit-fmm and (on the uniform case) the
+    dense ndimage rules. ``eikonal (cell)`` starts from the source cell as a mask,
+    ``eikonal (point)`` from the point, as the simulation's ignition points do
+    (factored)."""
     rows = []
     arrival_times(np.ones((8, 8)), np.eye(8, dtype=bool), 1.0)  # load the compiled kernel
     for case in cases:
@@ -278,22 +291,24 @@ def spread_rows(sizes: list[int], dense_up_to: int,
             speed, exact = case_fields(case, cells)
             centre = (cells // 2 + 0.5) * spacing
             solvers = {}
+            times_of = repeats if cells <= 1024 else 1
             for name, method, points in (("von_neumann", "von_neumann", None),
                                          ("moore", "moore", None),
                                          ("eikonal (cell)", "eikonal", None),
                                          ("eikonal (point)", "eikonal", [[centre, centre]])):
-                started = time.perf_counter()
-                times = arrival_times(speed, None if points else ignited, spacing,
-                                      method=method, points=points)
-                solvers[name] = (times, time.perf_counter() - started)
+                solvers[name] = timed(partial(arrival_times, speed, None if points else ignited,
+                                              spacing, method=method, points=points), times_of)
             if cells <= dense_up_to and case == "uniform":
                 for method in ("von_neumann", "moore"):
-                    solvers[f"dense {method}"] = dense_rule_times(cells, method)
+                    runs = [dense_rule_times(cells, method) for _ in range(times_of)]
+                    solvers[f"dense {method}"] = (runs[0][0],
+                                                  float(np.median([r[1] for r in runs])))
             try:
                 for order in (1, 2):
                     for start in ("cell", "disk"):
-                        solvers[f"skfmm o{order} {start}"] = skfmm_times(cells, order, start,
-                                                                         case)
+                        runs = [skfmm_times(cells, order, start, case) for _ in range(times_of)]
+                        solvers[f"skfmm o{order} {start}"] = (
+                            runs[0][0], float(np.median([r[1] for r in runs])))
             except ImportError:
                 pass
             for name, (times, seconds) in solvers.items():
@@ -304,10 +319,13 @@ def spread_rows(sizes: list[int], dense_up_to: int,
     return rows
 
 
-def scene_rows(names: list[str], steps: int, record: bool = True) -> list[dict]:
-    """Steps/s of each named experiment for ``steps`` steps without a recording, the share
-    of its step time in each process (from a profile of the same run), and the time a
-    recording adds (a second run writing one, to a temporary file)."""
+def scene_rows(names: list[str], steps: int, record: bool = True,
+               repeats: int = 3) -> list[dict]:
+    """Steps/s of each named experiment for ``steps`` steps without a recording (the
+    median of ``repeats`` runs), the share of its step time in each process (from a
+    profile of one more run), and the time a recording adds: the median of ``repeats``
+    runs writing one (to a temporary file), each after a plain one, against the plain
+    runs' median."""
     import cProfile
     import pstats
     import tempfile
@@ -318,7 +336,14 @@ def scene_rows(names: list[str], steps: int, record: bool = True) -> list[dict]:
     rows = []
     for name in names:
         config = load_experiment(name, steps=steps)
-        result = simulate(config)
+        plain, recorded = [], []
+        for _ in range(max(1, repeats)):
+            result = simulate(config)
+            plain.append(result.wall_time)
+            if record:
+                with tempfile.TemporaryDirectory() as folder:
+                    recorded.append(simulate(config, recorder=RerunRecorder(
+                        Path(folder) / "bench.rrd", config)).wall_time)
         profile = cProfile.Profile()
         profile.enable()
         simulate(config)
@@ -333,13 +358,11 @@ def scene_rows(names: list[str], steps: int, record: bool = True) -> list[dict]:
                         if fn == function and f.endswith(path))
             if spent > 0 and process != "recording":
                 shares[process] = spent / total
+        wall = float(np.median(plain))
         row = {"experiment": name, "steps": result.steps,
-               "steps_per_s": result.steps / result.wall_time, "shares": shares}
+               "steps_per_s": result.steps / wall, "shares": shares}
         if record:
-            with tempfile.TemporaryDirectory() as folder:
-                recorded = simulate(config, recorder=RerunRecorder(
-                    Path(folder) / "bench.rrd", config))
-            row["recording_overhead"] = recorded.wall_time / result.wall_time - 1.0
+            row["recording_overhead"] = float(np.median(recorded)) / wall - 1.0
         rows.append(row)
     return rows
 

@@ -51,11 +51,12 @@ def bench_suite(
     (sizes, dense_up_to, scene_steps, scaling, scaling_steps, counts, sets, rates,
      reference_rate) = SUITES["quick" if quick else "full"]
     report: dict = {"suite": "quick" if quick else "full"}
-    spread = report["spread"] = bench.spread_rows(sizes, dense_up_to)
+    repeats = 1 if quick else 3  # timings: the median of this many runs
+    spread = report["spread"] = bench.spread_rows(sizes, dense_up_to, repeats=repeats)
     typer.echo("## Spread: a point source at the centre of a flat unit sheet, cells >= 0.1 L "
                "from it\n\nmax / mean relative arrival error against the exact time (uniform: "
                "distance / V; gradient: speed 0.25 to 0.75 m/s along x, arccosh solution), and "
-               "the solve time of a full burn\n")
+               f"the solve time of a full burn (median of {repeats} up to N = 1024)\n")
     typer.echo(bench.markdown_table(
         ["case", "N", "solver", "max error", "mean error", "time [ms]"], [
             [r["case"], str(r["N"]), r["solver"], f"{100 * r['max_error']:.2g}%",
@@ -81,10 +82,12 @@ def bench_suite(
             [r["note"], "-", "-"] if "note" in r else
             ["yes" if r["stable"] else "no", f"{100 * r['error']:.3f}%",
              f"{r['ms_per_step']:.2f}"]) for r in integrators]))
-    scenes = report["scenes"] = bench.scene_rows(experiment_names(), scene_steps)
+    scenes = report["scenes"] = bench.scene_rows(experiment_names(), scene_steps,
+                                                 repeats=repeats)
     processes = [p for p in bench.PROCESSES if p != "recording"]
-    typer.echo(f"\n## Scenes: {scene_steps} steps each, no recording; share of the step "
-               "time per process (profiled run), and what a recording adds\n")
+    typer.echo(f"\n## Scenes: {scene_steps} steps each, no recording (median of {repeats} "
+               "runs); share of the step time per process (profiled run), and what a "
+               f"recording adds (median of {repeats})\n")
     typer.echo(bench.markdown_table(["experiment", "steps/s", *processes, "recording"], [
         [r["experiment"], f"{r['steps_per_s']:.1f}",
          *[f"{100 * r['shares'][p]:.0f}%" if p in r["shares"] else "-" for p in processes],
