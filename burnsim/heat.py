@@ -18,32 +18,19 @@ import numpy as np
 from numba import njit
 from scipy.spatial.distance import cdist
 
-#: :func:`_pair_sums` falloffs: ``1 / (d + dmin)^2`` (eq. 2) and ``1 / max(d, dmin)`` (eq. 3).
+#: The falloffs of :func:`_sums`: ``1 / (d + dmin)^2`` (eq. 2) and ``1 / max(d, dmin)`` (eq. 3).
 INVERSE_SQUARE, INVERSE = 0, 1
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _inverse_square_sums(vertices, xs, ys, zs, weights, dmin):
+def _pair_sums(vertices, xs, ys, zs, weights, dmin, square):
     total = np.zeros(vertices.shape[0])
     for v in range(vertices.shape[0]):
         x, y, z = vertices[v, 0], vertices[v, 1], vertices[v, 2]
         acc = np.float32(0.0)
-        for s in range(xs.size):  # in SIMD lanes
-            gap = math.sqrt((xs[s] - x) ** 2 + (ys[s] - y) ** 2 + (zs[s] - z) ** 2) + dmin
-            acc += weights[s] / (gap * gap)
-        total[v] = acc
-    return total
-
-
-@njit(cache=True, error_model="numpy", fastmath=True)
-def _inverse_sums(vertices, xs, ys, zs, weights, dmin):
-    total = np.zeros(vertices.shape[0])
-    for v in range(vertices.shape[0]):
-        x, y, z = vertices[v, 0], vertices[v, 1], vertices[v, 2]
-        acc = np.float32(0.0)
-        for s in range(xs.size):
+        for s in range(xs.size):  # in SIMD lanes (the falloff's branch is hoisted out)
             gap = math.sqrt((xs[s] - x) ** 2 + (ys[s] - y) ** 2 + (zs[s] - z) ** 2)
-            acc += weights[s] / max(gap, dmin)
+            acc += weights[s] / ((gap + dmin) * (gap + dmin) if square else max(gap, dmin))
         total[v] = acc
     return total
 
@@ -54,10 +41,10 @@ def _sums(vertices: np.ndarray, sources: np.ndarray, weights: np.ndarray, dmin: 
     single precision, the sources' coordinates as separate arrays, so that the inner
     loop runs 8 pairs at a time (6x the double-precision loop; within 1e-5 of the
     double-precision sum for up to 10,000 sources, a test checks)."""
-    kernel = _inverse_square_sums if falloff == INVERSE_SQUARE else _inverse_sums
     xs, ys, zs = (np.ascontiguousarray(sources[:, axis], dtype=np.float32) for axis in range(3))
-    return kernel(np.ascontiguousarray(vertices, dtype=np.float32), xs, ys, zs,
-                  np.ascontiguousarray(weights, dtype=np.float32), np.float32(dmin))
+    return _pair_sums(np.ascontiguousarray(vertices, dtype=np.float32), xs, ys, zs,
+                      np.ascontiguousarray(weights, dtype=np.float32), np.float32(dmin),
+                      falloff == INVERSE_SQUARE)
 
 
 def heat_received(sources: np.ndarray, temperature: np.ndarray, vertices: np.ndarray,
