@@ -22,24 +22,37 @@ class Cells:
 
     Attributes:
         state: (P,) uint8 — UNBURNT / BURNING / BURNT, OUTSIDE on the border.
-        burning: (B,) int64 — padded indices of the burning cells, in ignition order.
-        burnt_count: number of burnt cells.
+        order: (P,) int64 — padded indices of the cells that caught fire, in order of
+            arrival time (the first ``ignited_count`` entries; the rest unused). The
+            first ``burnt_count`` of them have burnt out, the ones after burn.
+        ignited_count: cells that caught fire so far.
+        burnt_count: cells burnt out so far.
     """
 
     state: np.ndarray
-    burning: np.ndarray
+    order: np.ndarray
+    ignited_count: int = 0
     burnt_count: int = 0
 
     @classmethod
     def unburnt(cls, grid: Grid) -> Cells:
         state = grid.pad(np.zeros((grid.rows, grid.cols), np.uint8), OUTSIDE)
-        return cls(state, np.empty(0, np.int64))
+        return cls(state, np.empty(state.size, np.int64))
+
+    @property
+    def burning(self) -> np.ndarray:
+        """(B,) int64 — padded indices of the burning cells, in order of arrival (a view)."""
+        return self.order[self.burnt_count:self.ignited_count]
 
 
-def ignite(cells: Cells, index: np.ndarray) -> None:
-    """Cells ``index`` (padded) start burning."""
+def ignite(cells: Cells, index: np.ndarray, arrival: np.ndarray) -> None:
+    """Cells ``index`` (padded) start burning; ``arrival`` is the padded (P,) arrival-time
+    field [s]. They are kept in order of arrival: one step's are sorted, and their times
+    are no earlier than the last step's (the front sets none before its step began)."""
+    index = index[np.argsort(arrival[index], kind="stable")]
     cells.state[index] = BURNING
-    cells.burning = np.concatenate([cells.burning, index])
+    cells.order[cells.ignited_count:cells.ignited_count + index.size] = index
+    cells.ignited_count += int(index.size)
 
 
 def burn_out(cells: Cells, ignition_time: np.ndarray, burn_duration: float,
@@ -47,13 +60,20 @@ def burn_out(cells: Cells, ignition_time: np.ndarray, burn_duration: float,
     """Burning cells whose ``ignition_time + burn_duration <= now`` [s] become burnt.
 
     ``ignition_time`` is the padded (P,) arrival-time field [s]. Returns the
-    padded indices that burnt out. Cost grows with the number of burning cells.
+    padded indices that burnt out. The burning cells are in order of arrival, so
+    these are the first of them, found by bisection: the cost grows with the cells
+    that burn out, not with those that burn.
     """
-    done = ignition_time[cells.burning] + burn_duration <= now
-    out = cells.burning[done]
+    low, high = cells.burnt_count, cells.ignited_count  # the first not done is in [low, high]
+    while low < high:
+        middle = (low + high) // 2
+        if ignition_time[cells.order[middle]] + burn_duration <= now:
+            low = middle + 1
+        else:
+            high = middle
+    out = cells.order[cells.burnt_count:low]
     cells.state[out] = BURNT
-    cells.burning = cells.burning[~done]
-    cells.burnt_count += int(out.size)
+    cells.burnt_count = low
     return out
 
 

@@ -57,7 +57,7 @@ def step(model: Model, state: State) -> None:
     start_sources(model, state, until)
     ignited = spread.advance(state.front, model.kernel, state.centres, state.slowness, until,
                              since=state.time)
-    cells.ignite(state.cells, ignited)
+    cells.ignite(state.cells, ignited, state.front.arrival)
     burnt = cells.burn_out(state.cells, state.front.arrival, model.burn_duration, until)
     state.step += 1
     state.time = until

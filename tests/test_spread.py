@@ -166,6 +166,22 @@ def test_delayed_point_ignites_at_its_start_time(small_config):
     assert result.metrics["ignited_fraction"][int(1.5 / config.dt) - 1] == 0.0
 
 
+def test_cells_burn_out_in_order_of_arrival_on_a_curling_grainy_sheet(small_config):
+    """Burn-out takes the first of the burning cells (kept in order of arrival); on a
+    sheet that curls under a grainy fire that is still exactly ``T + burn_duration``."""
+    result = simulate(small_config("paper", cells=48, steps=240))
+    grid, state = result.model.grid, result.state
+    times = grid.unpad(state.front.arrival)
+    code = grid.unpad(state.cells.state)
+    ignited = grid.unpad(state.front.ignited)
+    duration, now = result.model.burn_duration, state.time
+    assert result.metrics["lift"][-1] > 1e-3 and (code == BURNT).any()
+    assert np.array_equal(code == BURNT, ignited & (times + duration <= now))
+    assert np.array_equal(code == BURNING, ignited & (times + duration > now))
+    order = state.front.arrival[state.cells.order[:state.cells.ignited_count]]
+    assert (np.diff(order) >= 0).all()
+
+
 def test_cell_states_follow_the_arrival_times(small_config):
     result = simulate(small_config("spread-circle", cells=48, steps=150))
     grid, state = result.model.grid, result.state
