@@ -57,7 +57,9 @@ def _max_error(times: np.ndarray, exact: np.ndarray, far: np.ndarray) -> float:
 
 
 def spread_accuracy(cells: int, method: str) -> AccuracyRow:
-    """Error and solve time of ``method`` ('eikonal', 'moore', 'von_neumann', 'skfmm')."""
+    """Error and solve time of ``method`` on the uniform point source: 'eikonal', 'moore'
+    or 'von_neumann' from the source cell as a mask, 'eikonal (point)' from the point
+    (factored), or 'skfmm' (order 2, from the source cell)."""
     ignited, exact, spacing, far = point_source_case(cells)
     speed = np.full(ignited.shape, SPEED)
     started = time.perf_counter()
@@ -68,6 +70,9 @@ def spread_accuracy(cells: int, method: str) -> AccuracyRow:
         phi = exact * SPEED - 0.5 * spacing
         times = np.asarray(skfmm.travel_time(phi, speed, dx=spacing, order=2))
         times = times + 0.5 * spacing / SPEED
+    elif method == "eikonal (point)":
+        centre = (cells // 2 + 0.5) * spacing
+        times = arrival_times(speed, None, spacing, points=[[centre, centre]])
     else:
         times = arrival_times(speed, ignited, spacing, method=method)
     seconds = time.perf_counter() - started

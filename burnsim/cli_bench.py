@@ -128,7 +128,7 @@ def bench_spread(
             raise fail(f"--cells / --step-cells = {n}: allowed range is [8, 4096]")
     if not 0 < seconds <= 3600:
         raise fail(f"--seconds = {seconds}: allowed range is (0, 3600]")
-    methods = ["von_neumann", "moore", "eikonal"]
+    methods = ["von_neumann", "moore", "eikonal", "eikonal (point)"]
     try:
         import skfmm  # noqa: F401
 
@@ -136,6 +136,7 @@ def bench_spread(
     except ImportError:
         typer.echo("(scikit-fmm not installed: its column is left out)", err=True)
     rows = []
+    bench.spread_accuracy(8, "eikonal")  # load the compiled kernel before timing
     for n in cells or [128, 256, 512]:
         found = [bench.spread_accuracy(n, m) for m in methods]
         rows.append([str(n)] + [f"{100 * r.max_error:.3f}% ({1e3 * r.seconds:.0f} ms)"
