@@ -10,7 +10,8 @@ checks it within 20% on a few sizes):
   sheet (front, speeds, states, grain), ``LATTICE_BYTES_PER_CELL`` when a lattice
   deforms it (the cells' FFD weights, positions and normals besides);
 - the lattice, ``V`` vertices: the implicit solver's sparse LU grows as
-  ``IMPLICIT_BYTES_578 (V / 578)^1.21`` (578 vertices: a 16 x 16 lattice), the
+  ``IMPLICIT_BYTES_578 (V / 578)^1.03`` (578 vertices: a 16 x 16 lattice; with its
+  symmetric minimum-degree ordering the factor grows about as the lattice), the
   other schemes' springs and buffers as ``OTHER_BYTES_PER_VERTEX V``;
 - fire particles: ``PARTICLE_BYTES`` for every slot of the pool (an upper
   bound: a pool is written, and so resident, only as it fills).
@@ -22,11 +23,11 @@ from pathlib import Path
 
 from burnsim.config import Experiment
 
-PROCESS_BYTES = 197 * 2**20
-FLAT_BYTES_PER_CELL = 168
-LATTICE_BYTES_PER_CELL = 358
-IMPLICIT_BYTES_578 = 10.5 * 2**20
-IMPLICIT_GROWTH = 1.21
+PROCESS_BYTES = 184 * 2**20
+FLAT_BYTES_PER_CELL = 165
+LATTICE_BYTES_PER_CELL = 310
+IMPLICIT_BYTES_578 = 10.3 * 2**20
+IMPLICIT_GROWTH = 1.03
 OTHER_BYTES_PER_VERTEX = 6_500
 PARTICLE_BYTES = 80
 
