@@ -23,9 +23,10 @@ EIKONAL, GRAPH = 0, 1
 COMPRESSED = 1.0 - 1e-9
 
 
-# Only scalars cross the calls of the hot path: a Numba function that takes an array
-# counts references to it on every call (atomic operations that cost more than the update
-# itself), so :func:`march` reads the arrays and its helpers take numbers.
+# A Numba function that takes an array counts references to it on every call (atomic
+# operations that cost more than the update itself), so :func:`march` reads the grid's
+# arrays itself and the update's helpers take numbers; only the heap's helpers take
+# arrays (its own three).
 
 
 @njit(cache=True, error_model="numpy")
