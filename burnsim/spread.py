@@ -155,7 +155,7 @@ class Front:
         arrival: (P,) float64 [s] — final arrival time of ignited cells, the
             tentative one of band cells, inf elsewhere.
         ignited: (P,) bool — the cell has caught fire.
-        fixed: (P,) bool — start cells near an ignition whose time is exact, not relaxed.
+        fixed: (P,) bool — start cells near an ignition whose time is exact, never recomputed.
         in_band: (P,) bool — marks the cells of ``band``.
         band: (B,) int64 — padded indices of the cells with a tentative time.
         slot: (P,) int64 — the marching loop's scratch: each cell's place in its heap,
@@ -191,8 +191,8 @@ class Front:
         ``factor`` (if any) the eikonal update factors out near it.
 
         These cells keep ``min(time, tentative time)`` from now on (exact start
-        values are not relaxed: near a point source the upwind stencil's error
-        is large, and it would be carried downstream). Ignited cells are kept.
+        values are never recomputed by the march: near a source the upwind stencil's
+        error is largest, and it would be carried downstream). Ignited cells are kept.
         """
         fresh = ~self.ignited[index]
         index, times = index[fresh], times[fresh]
