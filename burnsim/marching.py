@@ -274,8 +274,7 @@ def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres
                     b = (points[o, 1, 0], points[o, 1, 1], points[o, 1, 2])
                     s0, t0 = factor_slowness[o], factor_start[o]
                     t0c, gradient = _factor(xc, a, b, s0, t0)
-                # The upwind neighbour along each axis, and the next cell beyond it where
-                # the second order can use it.
+                # The upwind (earlier ignited) neighbour along each axis, -1 for none.
                 near = (-1, -1)
                 for axis, offset in enumerate((1, stride)):
                     n, t1 = -1, math.inf
@@ -297,7 +296,7 @@ def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres
                 au = bu = av = bv = 1.0
                 tu = tv = math.inf
                 eu = ev = (0.0, 0.0, 0.0)
-                for axis in range(2):
+                for axis in range(2):  # its data, with the next cell beyond for order 2
                     n = near[axis]
                     if n < 0:
                         continue
