@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from burnsim.config.files import ConfigError, check_inputs, load_experiment
 from burnsim.errors import BurnsimError, NonFiniteStateError
-from burnsim.experiments import ConfigError, check_inputs, load_experiment
 
 
 @dataclass(frozen=True)
@@ -125,7 +125,7 @@ def plan(experiment: str, grids: list[str], repeat: int, out_dir: Path) -> list[
 def run_variant(variant: Variant) -> Row:
     """Run one variant to its recording (in whatever process or worker holds it)."""
     from burnsim.recording.rerun_recorder import RerunRecorder
-    from burnsim.simulate import simulate
+    from burnsim.run.simulate import simulate
 
     row = Row(variant)
     recorder = None

@@ -6,7 +6,7 @@ import pytest
 
 os.environ.setdefault("CI", "1")
 
-from burnsim.experiments import load_experiment  # noqa: E402
+from burnsim.config.files import load_experiment  # noqa: E402
 
 
 @pytest.fixture

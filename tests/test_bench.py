@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from burnsim import bench
 from burnsim.cli import app
-from burnsim.spread import arrival_times
+from burnsim.fire.spread import arrival_times
 
 
 @pytest.mark.parametrize("method", ["moore", "von_neumann"])
@@ -24,11 +24,11 @@ def test_the_band_solver_equals_the_dense_ndimage_rule(method):
 
 
 def test_the_suite_writes_every_section(tmp_path, monkeypatch):
-    from burnsim import cli_bench
+    from burnsim.cli import bench as cli_bench
 
     monkeypatch.setattr(cli_bench, "SUITES", {"quick": ([32], 32, 3, [64, 128], 3, [100],
                                                         ["fig8-paper"], [30], 120)})
-    monkeypatch.setattr("burnsim.experiments.experiment_names", lambda: ["spread-circle"])
+    monkeypatch.setattr("burnsim.config.files.experiment_names", lambda: ["spread-circle"])
     out, plot = tmp_path / "bench.json", tmp_path / "bench.png"
     done = CliRunner().invoke(app, ["bench", "--quick", "--json", str(out), "--plot", str(plot)])
     assert done.exit_code == 0, done.output

@@ -11,7 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from burnsim.cli import app
-from burnsim.experiments import experiment_names
+from burnsim.config.files import experiment_names
 
 runner = CliRunner()
 

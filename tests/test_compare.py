@@ -28,7 +28,7 @@ def test_compare_series_finds_the_largest_difference_and_its_step():
 
 @pytest.fixture(scope="module")
 def recordings(tmp_path_factory):
-    from burnsim.experiments import load_experiment
+    from burnsim.config.files import load_experiment
 
     folder = tmp_path_factory.mktemp("compare")
     paths = {}

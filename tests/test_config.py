@@ -6,7 +6,7 @@ import tomllib
 import pytest
 
 from burnsim.config import Experiment
-from burnsim.experiments import (
+from burnsim.config.files import (
     ConfigError,
     config_hash,
     experiment_names,

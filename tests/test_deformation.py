@@ -4,10 +4,12 @@ coupling back to the fire, and strain metrics on hand-built lattices."""
 import numpy as np
 import pytest
 
-from burnsim import deformation, metrics, simulate
-from burnsim.experiments import validate
-from burnsim.model import build_model
-from burnsim.state import initial_state
+from burnsim import simulate
+from burnsim.config.files import validate
+from burnsim.run import metrics
+from burnsim.run.model import build_model
+from burnsim.run.state import initial_state
+from burnsim.shell import deformation
 
 
 def burning_sheet(alpha=0.0, beta=0.0, steps=45, cells=32, extra=None, burn_duration=4.0,

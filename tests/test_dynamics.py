@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from burnsim.config import stable_step_bound
-from burnsim.forces import spring_forces, spring_strain
-from burnsim.integrators import auto_substeps, symplectic_step
-from burnsim.scenes import TABLE_1, lattice_config, lattice_scene, run_lattice
+from burnsim.run.scenes import TABLE_1, lattice_config, lattice_scene, run_lattice
+from burnsim.shell.forces import spring_forces, spring_strain
+from burnsim.shell.integrators import auto_substeps, symplectic_step
 
 
 @pytest.mark.parametrize("scheme", ["symplectic", "projective", "implicit"])
@@ -91,7 +91,7 @@ def test_explicit_blows_up_past_its_bound_and_not_below():
 
 
 def test_explicit_past_its_bound_is_refused_by_the_config():
-    from burnsim.experiments import ConfigError
+    from burnsim.config.files import ConfigError
 
     mass, damping, *k = TABLE_1["fig8-paper"]
     with pytest.raises(ConfigError, match="explicit is unstable"):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from burnsim import simulate
-from burnsim.experiments import experiment_names, load_experiment
+from burnsim.config.files import experiment_names, load_experiment
 
 
 @pytest.mark.parametrize("name", experiment_names())

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from burnsim import ffd
-from burnsim.scenes import lattice_config, lattice_scene
+from burnsim.run.scenes import lattice_config, lattice_scene
+from burnsim.shell import ffd
 
 
 def rest_corners(model):

@@ -14,8 +14,8 @@ import pytest
 from typer.testing import CliRunner
 
 from burnsim.cli import app
-from burnsim.experiments import load_experiment
-from burnsim.simulate import simulate
+from burnsim.config.files import load_experiment
+from burnsim.run.simulate import simulate
 
 SMALL = ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8"]
 STORM = 30.0  # m/s, the storm case's wind

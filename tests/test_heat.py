@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from burnsim import heat
-from burnsim.heat import bin_sources, heat_received, pyrolysis_received
+from burnsim.fire import heat
+from burnsim.fire.heat import bin_sources, heat_received, pyrolysis_received
 
 DMIN = 0.005
 

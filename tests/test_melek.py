@@ -4,12 +4,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from burnsim import melek, simulate
+from burnsim import simulate
 from burnsim.cli import app
-from burnsim.experiments import load_experiment
+from burnsim.config.files import load_experiment
 from burnsim.recording.reader import open_store, read_entities, read_metrics
 from burnsim.recording.rerun_recorder import RerunRecorder
-from burnsim.scenes import lattice_config, lattice_scene
+from burnsim.run.scenes import lattice_config, lattice_scene
+from burnsim.shell import melek
 
 
 def pairwise(points):

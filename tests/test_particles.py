@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from burnsim import simulate
-from burnsim.particles import ParticleModel, Particles, cool, emit, heat_to_vertices, move
+from burnsim.fire.particles import ParticleModel, Particles, cool, emit, heat_to_vertices, move
 
 
 def spec(**change):
@@ -43,7 +43,7 @@ def test_emission_matches_the_rate_on_average():
 
 
 def centred_plume(extra=()):
-    from burnsim.experiments import load_experiment
+    from burnsim.config.files import load_experiment
 
     x = (32 + 0.5) / 64
     config = load_experiment("spread-circle", ["sheet.cells=64", f"ignition.points.0.x={x}",

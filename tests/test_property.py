@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from burnsim.cli import app
-from burnsim.experiments import experiment_names
+from burnsim.config.files import experiment_names
 
 LATTICE_SCENES = ["paper", "cloth", "hard-paper", "silk", "curtain", "melek-vs-ours"]
 

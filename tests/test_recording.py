@@ -16,12 +16,9 @@ import pytest
 from typer.testing import CliRunner
 
 from burnsim import simulate
-from burnsim.appearance import DisplayMesh, display_cells
-from burnsim.cells import BURNING, BURNT
 from burnsim.cli import app
-from burnsim.experiments import config_json, load_experiment
-from burnsim.lattice import STRUCTURAL
-from burnsim.metrics import LIVE_SPRING
+from burnsim.config.files import config_json, load_experiment
+from burnsim.fire.cells import BURNING, BURNT
 from burnsim.recording.reader import (
     open_store,
     read_entities,
@@ -31,6 +28,9 @@ from burnsim.recording.reader import (
     read_summary,
 )
 from burnsim.recording.rerun_recorder import RerunRecorder, blueprint
+from burnsim.run.appearance import DisplayMesh, display_cells
+from burnsim.run.metrics import LIVE_SPRING
+from burnsim.shell.lattice import STRUCTURAL
 
 RERUN = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
 
@@ -46,7 +46,7 @@ def record(config, path):
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
-    from burnsim.experiments import load_experiment
+    from burnsim.config.files import load_experiment
 
     config = load_experiment("paper", ["sheet.cells=32", "recording.frame_rate=10"], steps=180)
     path = tmp_path_factory.mktemp("rec") / "paper.rrd"
@@ -327,7 +327,7 @@ def test_a_run_that_blows_up_stops_with_where_and_when_and_keeps_its_recording(t
     are refused up front) must stop the run at once with exit 3 and one line naming the
     quantity, the step and the time, raise no numpy warning (the suite makes those
     errors), and leave the recording up to there readable."""
-    simulate_module = importlib.import_module("burnsim.simulate")  # the module, not the function
+    simulate_module = importlib.import_module("burnsim.run.simulate")  # the module, not the fn
     real_step = simulate_module.step
 
     def blowing_up(model, state):

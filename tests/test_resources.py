@@ -9,16 +9,16 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from burnsim import resources
 from burnsim.cli import app
-from burnsim.experiments import load_experiment
+from burnsim.config import resources
+from burnsim.config.files import load_experiment
 
 # The peak of this process alone: VmHWM starts afresh at exec (ru_maxrss would carry
 # the parent's high-water mark over).
 MEASURE = """
 import sys
-from burnsim.experiments import load_experiment
-from burnsim.simulate import simulate
+from burnsim.config.files import load_experiment
+from burnsim.run.simulate import simulate
 simulate(load_experiment(sys.argv[1], sys.argv[2:], steps=3))
 status = open("/proc/self/status").read().split("VmHWM:")[1]
 print(int(status.split()[0]) * 1024)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from burnsim import simulate
-from burnsim.experiments import experiment_names, load_experiment
+from burnsim.config.files import experiment_names, load_experiment
 from burnsim.recording.rerun_recorder import RerunRecorder
 
 REDUCED = ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8"]

@@ -4,9 +4,10 @@ strip, which must not depend on dt or the lattice size, and must stay when the h
 import numpy as np
 import pytest
 
-from burnsim import deformation, sheet
-from burnsim.lattice import bending_stiffness
-from burnsim.scenes import lattice_config, lattice_scene, run_lattice
+from burnsim.run import sheet
+from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
+from burnsim.shell import deformation
+from burnsim.shell.lattice import bending_stiffness
 
 SIDE, THICKNESS, AREAL_MASS = 0.3, 0.02, 0.08  # m, m, kg/m^2 (80 g/m^2 paper)
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from burnsim import simulate
-from burnsim.recording.base import Recorder
-from burnsim.simulate import frame_schedule
+from burnsim.run.recorder import Recorder
+from burnsim.run.simulate import frame_schedule
 
 
 class Collect(Recorder):

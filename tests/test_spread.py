@@ -5,8 +5,8 @@ import pytest
 from scipy import ndimage
 
 from burnsim import bench, simulate
-from burnsim.cells import BURNING, BURNT, UNBURNT, fringe
-from burnsim.spread import arrival_times, base_speed, slope_squared, spread_speed
+from burnsim.fire.cells import BURNING, BURNT, UNBURNT, fringe
+from burnsim.fire.spread import arrival_times, base_speed, slope_squared, spread_speed
 
 SPEED = bench.SPEED  # m/s
 
@@ -261,10 +261,10 @@ def run_with_a_gap(close_at: float, burn_duration: float = 1.0, method: str = "e
     """A line fire at x = 0.02 m runs toward a band of cells that cannot burn (V = 0,
     x in [0.15, 0.16] m) until ``close_at`` [s], when the band relents. Returns the
     model, the state, and the time [s] each cell was first seen burning, and burnt."""
-    from burnsim.experiments import validate
-    from burnsim.model import build_model
-    from burnsim.state import initial_state
-    from burnsim.step import step
+    from burnsim.config.files import validate
+    from burnsim.run.model import build_model
+    from burnsim.run.state import initial_state
+    from burnsim.run.step import step
 
     raw = {"name": "gap", "duration": 8.0, "dt": 1 / 30,
            "sheet": {"side": 0.3, "cells": 64,
@@ -326,8 +326,8 @@ def test_spread_circle_burns_with_every_method(method, small_config):
 
 @pytest.mark.parametrize(("x", "y", "cells"), [(0.5, 0.5, 4), (0.5, 0.51, 2), (0.51, 0.53, 1)])
 def test_a_point_seeds_the_cells_that_share_it(x, y, cells):
-    from burnsim.grid import Grid
-    from burnsim.ignition import touched_cells
+    from burnsim.fire.grid import Grid
+    from burnsim.fire.ignition import touched_cells
 
     grid = Grid(50, 50, 0.02)  # a corner at (0.5, 0.5), an edge through x = 0.5
     rows, cols = touched_cells(grid, np.array([[x, y], [x, y]]))

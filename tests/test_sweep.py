@@ -13,9 +13,9 @@ import pytest
 from typer.testing import CliRunner
 
 from burnsim.cli import app
-from burnsim.experiments import load_experiment
+from burnsim.config.files import load_experiment
 from burnsim.recording.reader import open_store, read_summary
-from burnsim.simulate import simulate
+from burnsim.run.simulate import simulate
 
 GRID = ["--grid", "sheet.cells=16,24", "--grid", "sheet.material.V0=2.0,5.0"]
 BASE = ["spread-circle", *GRID]
@@ -81,7 +81,7 @@ def test_a_failed_run_is_a_row_with_its_error(tmp_path, monkeypatch):
 
     from burnsim.errors import NonFiniteStateError
 
-    simulate_module = importlib.import_module("burnsim.simulate")  # the module
+    simulate_module = importlib.import_module("burnsim.run.simulate")  # the module
 
     real = simulate_module.simulate
 

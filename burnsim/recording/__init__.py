@@ -5,6 +5,6 @@ This package is the only part of burnsim that imports rerun (in
 and only when a recording is written or read.
 """
 
-from burnsim.recording.base import NullRecorder, Recorder, RunInfo
+from burnsim.run.recorder import NullRecorder, Recorder, RunInfo
 
 __all__ = ["NullRecorder", "Recorder", "RunInfo"]

@@ -77,17 +77,3 @@ def compare_recordings(first: str | Path, second: str | Path, names: list[str] |
 
     return compare_series(read_metrics(open_store(first)), read_metrics(open_store(second)),
                           names, rtol)
-
-
-def format_comparison(rows: list[MetricComparison], only_a: list[str],
-                      only_b: list[str]) -> str:
-    """The table ``burnsim compare`` prints."""
-    from burnsim.bench import format_table
-
-    header = ["metric", "first", "second", "largest |diff|", "at step", "agree"]
-    table = [[r.name, f"{r.final_a:.6g}", f"{r.final_b:.6g}", f"{r.largest:.3g}",
-              str(r.step), "yes" if r.agree else "NO"] for r in rows]
-    lines = [format_table(header, table)]
-    lines += [f"only in the first: {', '.join(only_a)}"] if only_a else []
-    lines += [f"only in the second: {', '.join(only_b)}"] if only_b else []
-    return "\n".join(lines)

@@ -43,15 +43,15 @@ import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
-from burnsim.appearance import DisplayMesh, display_cells
-from burnsim.cells import STATE_NAMES
 from burnsim.config import Experiment
 from burnsim.errors import BurnsimError
-from burnsim.lattice import STRUCTURAL
-from burnsim.metrics import LIVE_SPRING
-from burnsim.model import Model
-from burnsim.recording.base import Recorder, RunInfo
-from burnsim.state import LatticeState, State
+from burnsim.fire.cells import STATE_NAMES
+from burnsim.run.appearance import DisplayMesh, display_cells
+from burnsim.run.metrics import LIVE_SPRING
+from burnsim.run.model import Model
+from burnsim.run.recorder import Recorder, RunInfo
+from burnsim.run.state import LatticeState, State
+from burnsim.shell.lattice import STRUCTURAL
 
 APPLICATION_ID = "burnsim"
 PROPERTIES = "burnsim"

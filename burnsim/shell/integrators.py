@@ -6,7 +6,7 @@
 - ``symplectic``: semi-implicit Euler with implicit damping
   ``v = (v + h F / m) / (1 + h c / m)``, ``x += h v``, in substeps ``h``
   chosen from the stiffness bound (``h < 2 / sqrt(2 sum(k) / m)`` per node).
-- ``implicit``: linearised backward Euler (:mod:`burnsim.implicit`), CG with
+- ``implicit``: linearised backward Euler (:mod:`burnsim.shell.implicit`), CG with
   a cached LU preconditioner; stable at any step and converged, so statics
   (droop, a held curl) are the springs' true equilibrium.
 - ``projective``: projective dynamics (local: each spring's nearest length-l0
@@ -24,7 +24,7 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
-from burnsim.forces import (
+from burnsim.shell.forces import (
     damping_force,
     ground_contact,
     limit_stretch,

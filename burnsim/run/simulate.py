@@ -9,15 +9,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from burnsim import __version__
 from burnsim.config import Experiment
+from burnsim.config.files import config_hash, config_json
 from burnsim.errors import NonFiniteStateError
-from burnsim.experiments import config_hash, config_json
-from burnsim.metrics import evaluate
-from burnsim.model import Model, build_model
-from burnsim.recording.base import NullRecorder, Recorder, RunInfo
-from burnsim.state import State, initial_state
-from burnsim.step import step
+from burnsim.run.metrics import evaluate
+from burnsim.run.model import Model, build_model
+from burnsim.run.recorder import NullRecorder, Recorder, RunInfo
+from burnsim.run.state import State, initial_state
+from burnsim.run.step import step
+from burnsim.version import __version__
 
 
 @dataclass

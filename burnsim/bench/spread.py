@@ -13,10 +13,10 @@ from functools import partial
 
 import numpy as np
 
-from burnsim.experiments import load_experiment
-from burnsim.scenes import TABLE_1
-from burnsim.simulate import simulate
-from burnsim.spread import arrival_times
+from burnsim.config.files import load_experiment
+from burnsim.fire.spread import arrival_times
+from burnsim.run.scenes import TABLE_1
+from burnsim.run.simulate import simulate
 
 SPEED = 0.5  # m/s, on a unit sheet
 
@@ -105,8 +105,8 @@ def stable(config, scheme: str, seconds: float = 2.0, substeps: int | None = Non
     """Whether ``scheme`` (with ``substeps``, else the config's) keeps a kicked lattice
     finite, with strain under 0.5 and its energy not above the start, for ``seconds``
     [s] at the config's dt."""
-    from burnsim.forces import spring_strain
-    from burnsim.scenes import lattice_scene, run_lattice
+    from burnsim.run.scenes import lattice_scene, run_lattice
+    from burnsim.shell.forces import spring_strain
 
     model, _, _ = lattice_scene(config)
     x, v, _, energy = run_lattice(config, seconds, kick=0.05, scheme=scheme, substeps=substeps)
@@ -120,7 +120,7 @@ def largest_stable_dt(table: str, scale: float, scheme: str, substeps: int | Non
                       top: float = 1.0) -> float:
     """Largest step [s] in [1e-6, top] at which ``scheme`` stays :func:`stable`
     (bisection in log dt); ``top`` itself when it is stable there."""
-    from burnsim.scenes import TABLE_1, lattice_config
+    from burnsim.run.scenes import TABLE_1, lattice_config
 
     mass, damping, *k = TABLE_1[table]
 
@@ -143,8 +143,8 @@ def integrator_step_time(n: int, scheme: str, dt: float, scale: float,
                          steps: int = 60) -> tuple[float, int]:
     """Mean ms per step and substeps of ``scheme`` on an ``(n+1) x (n+1) x 2`` lattice
     (Table 1 paper set, springs ``scale`` times), hanging from its top edge."""
-    from burnsim.integrators import auto_substeps
-    from burnsim.scenes import TABLE_1, lattice_config, lattice_scene, run_lattice
+    from burnsim.run.scenes import TABLE_1, lattice_config, lattice_scene, run_lattice
+    from burnsim.shell.integrators import auto_substeps
 
     mass, damping, *k = TABLE_1["fig8-paper"]
     config = lattice_config(mass=mass, damping=damping, k=k, scale=scale, n=n, dt=dt,
@@ -161,7 +161,7 @@ def particle_heat_timing(count: int, binned: bool, dmin: float = 0.01,
     """ms per step of a particle step (move, cool) plus eq. (2) to a 17 x 17 x 2 lattice,
     with ``count`` live particles in a plume over a 0.3 m sheet; and the max relative
     error of that heat against the exact sum (0 for the exact sum itself)."""
-    from burnsim.particles import ParticleModel, Particles, cool, heat_to_vertices, move
+    from burnsim.fire.particles import ParticleModel, Particles, cool, heat_to_vertices, move
 
     rng = np.random.default_rng(0)
     spec = ParticleModel(capacity=count, emission_rate=1.0, lifetime=1e9, temperature=1400.0,
@@ -192,15 +192,15 @@ def particle_heat_timing(count: int, binned: bool, dmin: float = 0.01,
 
 #: Processes of a step, as DESIGN.md lists them, and the function that runs each.
 PROCESSES = {
-    "spread": ("burnsim/spread.py", "advance"),
-    "particles": ("burnsim/step.py", "flames"),
-    "heat (eqs. 2, 3)": ("burnsim/sheet.py", "receive_heat_and_pyrolysis"),
-    "deformation": ("burnsim/sheet.py", "curl_rest_shape"),
-    "forces": ("burnsim/sheet.py", "outer_forces"),
-    "integrator": ("burnsim/sheet.py", "integrate"),
-    "FFD": ("burnsim/sheet.py", "embed_sheet"),
-    "Melek": ("burnsim/sheet.py", "step_melek"),
-    "metrics": ("burnsim/metrics.py", "evaluate"),
+    "spread": ("burnsim/fire/spread.py", "advance"),
+    "particles": ("burnsim/run/step.py", "flames"),
+    "heat (eqs. 2, 3)": ("burnsim/run/sheet.py", "receive_heat_and_pyrolysis"),
+    "deformation": ("burnsim/run/sheet.py", "curl_rest_shape"),
+    "forces": ("burnsim/run/sheet.py", "outer_forces"),
+    "integrator": ("burnsim/run/sheet.py", "integrate"),
+    "FFD": ("burnsim/run/sheet.py", "embed_sheet"),
+    "Melek": ("burnsim/run/sheet.py", "step_melek"),
+    "metrics": ("burnsim/run/metrics.py", "evaluate"),
     "recording": ("burnsim/recording/rerun_recorder.py", "frame"),
 }
 
@@ -355,8 +355,8 @@ def scene_rows(names: list[str], steps: int, record: bool = True,
         profile.disable()
         stats = pstats.Stats(profile).stats
         total = sum(t[3] for (f, _, fn), t in stats.items()
-                    if (fn, f.endswith("burnsim/step.py")) == ("step", True)
-                    or (fn, f.endswith("burnsim/metrics.py")) == ("evaluate", True))
+                    if (fn, f.endswith("burnsim/run/step.py")) == ("step", True)
+                    or (fn, f.endswith("burnsim/run/metrics.py")) == ("evaluate", True))
         shares = {}
         for process, (path, function) in PROCESSES.items():
             spent = sum(t[3] for (f, _, fn), t in stats.items()
@@ -374,8 +374,8 @@ def scene_rows(names: list[str], steps: int, record: bool = True,
 
 SCALING = """
 import sys, time
-from burnsim.experiments import load_experiment
-from burnsim.simulate import simulate
+from burnsim.config.files import load_experiment
+from burnsim.run.simulate import simulate
 result = simulate(load_experiment("spread-circle", [f"sheet.cells={sys.argv[1]}"],
                                   steps=int(sys.argv[2])))
 status = open("/proc/self/status").read().split("VmHWM:")[1]
@@ -422,9 +422,9 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
     per step of the run. Symplectic Euler needing more than ``most_substeps`` substeps a
     step is not run (too costly)."""
     from burnsim.config import stable_step_bound
-    from burnsim.forces import spring_strain
-    from burnsim.integrators import auto_substeps
-    from burnsim.scenes import lattice_config, lattice_scene, run_lattice
+    from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
+    from burnsim.shell.forces import spring_strain
+    from burnsim.shell.integrators import auto_substeps
 
     def config_at(name: str, dt: float):
         mass, damping, *k = SHIPPED_SETS[name]

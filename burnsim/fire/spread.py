@@ -4,7 +4,7 @@ The front is an arrival-time field ``T`` [s]. A cell is *ignited* once the
 simulation time passes its arrival time; the *band* holds the cells next to
 the fire whose arrival time is still tentative. Each step first recomputes
 the band's times on the current geometry, then marches (Dijkstra / fast
-marching, :mod:`burnsim.marching`): the band cell with the earliest time is
+marching, :mod:`burnsim.fire.marching`): the band cell with the earliest time is
 ignited while that time falls inside the step, and its neighbours' times are
 updated from the ignited cells. Arrival times keep sub-step precision, and on
 a sheet that does not move they do not depend on ``dt``.
@@ -59,8 +59,8 @@ import numpy as np
 from numba import njit
 from scipy import ndimage
 
-from burnsim import ignition, marching
-from burnsim.grid import PAPER_CELLS, Grid
+from burnsim.fire import ignition, marching
+from burnsim.fire.grid import PAPER_CELLS, Grid
 
 METHODS = ("eikonal", "moore", "von_neumann")
 
@@ -149,7 +149,7 @@ def slowness_of(speed: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Front:
-    """The fire front; every array is padded flat (see :mod:`burnsim.grid`), length P.
+    """The fire front; every array is padded flat (see :mod:`burnsim.fire.grid`), length P.
 
     Attributes:
         arrival: (P,) float64 [s] — final arrival time of ignited cells, the
@@ -164,7 +164,7 @@ class Front:
             into the factors), -1 for none.
         factors: the sources' factors, stacked: cells (F, 2, 4) int64, weights
             (F, 2, 4) float64, start (F,) float64 [s], slowness (F,) float64 [s/m]
-            (see :class:`burnsim.ignition.Factor`).
+            (see :class:`burnsim.fire.ignition.Factor`).
     """
 
     arrival: np.ndarray
@@ -269,7 +269,7 @@ def advance(front: Front, kernel: SpreadKernel, centres: np.ndarray, slowness: n
     """Move the front from time ``since`` to ``until`` [s]; returns the padded indices it
     ignited. A computed (not start) time is never set before ``since``.
 
-    Fast marching over the band (:func:`burnsim.marching.march`): the band's
+    Fast marching over the band (:func:`burnsim.fire.marching.march`): the band's
     times are first recomputed on the current geometry, then cells are ignited
     in order of arrival while it is at most ``until``, each with its sub-step
     arrival time, and their neighbours' times updated from the ignited cells.

@@ -14,7 +14,7 @@ step:
   passes its lifetime or it cools below the death temperature.
 
 The heat they give the control vertices is eq. (2), summed exactly or, with
-``heat = "binned"``, by :func:`burnsim.heat.near_far_heat`: exact near each
+``heat = "binned"``, by :func:`burnsim.fire.heat.near_far_heat`: exact near each
 vertex, cube aggregates (cubes of side ``bin_size``) far from it; within 1%
 of the exact sum (measured by the tests).
 """
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from burnsim import heat
+from burnsim.fire import heat
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,7 @@ def emit(pool: Particles, spec: ParticleModel, centres: np.ndarray, normals: np.
     """Emit from the burning cells (centres, normals: (K, 3)) into free slots.
 
     Each cell emits ``emission_rate * cell_share`` per second, ``cell_share`` its area
-    over that of a cell at N = 128 (:meth:`burnsim.grid.Grid.paper_cell_share`), so a
+    over that of a cell at N = 128 (:meth:`burnsim.fire.grid.Grid.paper_cell_share`), so a
     scene's flames do not depend on its resolution.
     """
     expected = spec.emission_rate * cell_share * len(centres) * dt

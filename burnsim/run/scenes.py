@@ -5,9 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from burnsim.config import Experiment
-from burnsim.experiments import validate
-from burnsim.implicit import ImplicitSolver
-from burnsim.integrators import (
+from burnsim.config.files import validate
+from burnsim.run.model import Model, build_model
+from burnsim.run.sheet import dynamics
+from burnsim.run.state import State, initial_state
+from burnsim.shell.implicit import ImplicitSolver
+from burnsim.shell.integrators import (
     Dynamics,
     ProjectiveSolver,
     auto_substeps,
@@ -15,9 +18,6 @@ from burnsim.integrators import (
     implicit_step,
     symplectic_step,
 )
-from burnsim.model import Model, build_model
-from burnsim.sheet import dynamics
-from burnsim.state import State, initial_state
 
 #: Table 1 of the paper without V0 and Cp: mass [kg], Cdamping, Kstructure, Kshear, Kflex.
 TABLE_1 = {

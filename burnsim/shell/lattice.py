@@ -25,9 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from burnsim import ffd
 from burnsim.config import Experiment
-from burnsim.grid import Grid
+from burnsim.fire.grid import Grid
+from burnsim.shell import ffd
 
 STRUCTURAL, SHEAR, FLEXION, BETWEEN = 0, 1, 2, 3
 

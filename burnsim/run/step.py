@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from burnsim import cells, ignition, particles, sheet, spread
 from burnsim.errors import NonFiniteStateError
-from burnsim.model import Model
-from burnsim.state import State
+from burnsim.fire import cells, ignition, particles, spread
+from burnsim.run import sheet
+from burnsim.run.model import Model
+from burnsim.run.state import State
 
 
 def start_sources(model: Model, state: State, until: float) -> None:

@@ -7,12 +7,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from burnsim import cells, ffd
-from burnsim.forces import spring_strain
-from burnsim.lattice import LatticeModel
-from burnsim.materials import material_share
-from burnsim.model import Model
-from burnsim.state import LatticeState, State
+from burnsim.fire import cells
+from burnsim.run.model import Model
+from burnsim.run.state import LatticeState, State
+from burnsim.shell import ffd
+from burnsim.shell.forces import spring_strain
+from burnsim.shell.lattice import LatticeModel
+from burnsim.shell.materials import material_share
 
 Metric = Callable[[Model, State], float]
 #: Several metrics that share one computation, by name.
@@ -61,7 +62,7 @@ def lattice_strain(lattice: LatticeModel, ls: LatticeState) -> dict[str, float]:
     """Strain metrics of one lattice [1].
 
     Of the springs, against their rest lengths now (the elastic strain they
-    carry; a curl changes the rest lengths, see :mod:`burnsim.deformation`):
+    carry; a curl changes the rest lengths, see :mod:`burnsim.shell.deformation`):
     ``strain_max`` (largest), ``strain_mean`` and ``strain_p95`` (of the
     absolute strain) and ``overstretched`` (share past 10%). Of the sheet
     itself, its mid-surface's edges between neighbouring couples against their

@@ -6,13 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from burnsim import spread
-from burnsim.cells import Cells
-from burnsim.implicit import ImplicitSolver
-from burnsim.integrators import ProjectiveSolver
-from burnsim.lattice import LatticeModel
-from burnsim.model import Model
-from burnsim.particles import Particles
+from burnsim.fire import spread
+from burnsim.fire.cells import Cells
+from burnsim.fire.particles import Particles
+from burnsim.run.model import Model
+from burnsim.shell.implicit import ImplicitSolver
+from burnsim.shell.integrators import ProjectiveSolver
+from burnsim.shell.lattice import LatticeModel
 
 
 def make_solver(lattice: LatticeModel, count: int) -> ProjectiveSolver | ImplicitSolver | None:

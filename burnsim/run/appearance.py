@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from burnsim import ffd
-from burnsim.cells import BURNT
-from burnsim.model import Model
-from burnsim.state import State
+from burnsim.fire.cells import BURNT
+from burnsim.run.model import Model
+from burnsim.run.state import State
+from burnsim.shell import ffd
 
 PAPER = np.array([236, 228, 205], dtype=float)
 GLOW = np.array([255, 140, 20], dtype=float)

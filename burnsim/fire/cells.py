@@ -1,6 +1,6 @@
 """Cell states: unburnt, burning, burnt, and the fringe (paper §3.1).
 
-Arrays are padded flat (:mod:`burnsim.grid`); the border holds ``OUTSIDE``.
+Arrays are padded flat (:mod:`burnsim.fire.grid`); the border holds ``OUTSIDE``.
 Work per step follows the burning cells, never the whole grid.
 """
 
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from burnsim.grid import Grid
+from burnsim.fire.grid import Grid
 
 UNBURNT, BURNING, BURNT, OUTSIDE = 0, 1, 2, 3
 STATE_NAMES = {UNBURNT: "unburnt", BURNING: "burning", BURNT: "burnt"}

@@ -14,7 +14,7 @@ from typing import Annotated
 
 import typer
 
-from burnsim.cli_base import (
+from burnsim.cli.base import (
     EXIT_DIFFERENT,
     EXIT_INTERRUPTED,
     EXIT_NON_FINITE,
@@ -27,8 +27,7 @@ from burnsim.cli_base import (
     terminate,
 )
 from burnsim.config import Experiment
-from burnsim.errors import BurnsimError, NonFiniteStateError
-from burnsim.experiments import (
+from burnsim.config.files import (
     DEFAULT_EXPERIMENT,
     ConfigError,
     check_inputs,
@@ -37,6 +36,7 @@ from burnsim.experiments import (
     load_raw,
     to_toml,
 )
+from burnsim.errors import BurnsimError, NonFiniteStateError
 
 app = typer.Typer(
     add_completion=False,
@@ -149,7 +149,7 @@ def run(
 ) -> None:
     """Run an experiment, record it, and print a summary."""
     rerun_logs(verbose)
-    from burnsim.simulate import simulate
+    from burnsim.run.simulate import simulate
 
     try:
         config = load_experiment(experiment, set_ or [], seed=seed, steps=steps)
@@ -233,7 +233,7 @@ def comparison_table(final: dict[str, float]) -> str:
     return format_table(["final", "ours", "melek"], rows)
 
 
-from burnsim.cli_bench import bench_app  # noqa: E402 (the commands above come first)
+from burnsim.cli.bench import bench_app  # noqa: E402 (the commands above come first)
 
 app.add_typer(bench_app, name="bench")
 
@@ -335,6 +335,20 @@ def inspect(
     typer.echo(summary.format())
 
 
+def format_comparison(rows: list, only_a: list[str],
+                      only_b: list[str]) -> str:
+    """The table ``burnsim compare`` prints."""
+    from burnsim.bench import format_table
+
+    header = ["metric", "first", "second", "largest |diff|", "at step", "agree"]
+    table = [[r.name, f"{r.final_a:.6g}", f"{r.final_b:.6g}", f"{r.largest:.3g}",
+              str(r.step), "yes" if r.agree else "NO"] for r in rows]
+    lines = [format_table(header, table)]
+    lines += [f"only in the first: {', '.join(only_a)}"] if only_a else []
+    lines += [f"only in the second: {', '.join(only_b)}"] if only_b else []
+    return "\n".join(lines)
+
+
 @app.command()
 def compare(
     first: Annotated[Path, typer.Argument(help="a .rrd file written by burnsim run")],
@@ -348,7 +362,7 @@ def compare(
     """Compare two recordings metric by metric: final values side by side, the largest
     difference over the run and its step. Exit 0 when all agree, 1 when any differs."""
     rerun_logs(verbose)
-    from burnsim.recording.compare import compare_recordings, format_comparison
+    from burnsim.recording.compare import compare_recordings
 
     if not (rtol >= 0.0 and rtol < float("inf")):
         raise fail(f"--rtol {rtol}: must be a finite number >= 0")
@@ -363,10 +377,3 @@ def compare(
 
 def main() -> None:  # pragma: no cover - console entry point
     app()
-
-
-if __name__ == "__main__":  # pragma: no cover
-    main()
-
-
-

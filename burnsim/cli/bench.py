@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from burnsim.cli_base import fail, rerun_logs
+from burnsim.cli.base import fail, rerun_logs
 
 bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",
                         rich_markup_mode=None, invoke_without_command=True)
@@ -40,7 +40,7 @@ def bench_suite(
     if context.invoked_subcommand is not None:
         return
     from burnsim import bench
-    from burnsim.experiments import experiment_names
+    from burnsim.config.files import experiment_names
 
     rerun_logs(False)
     if plot_path is not None:
@@ -160,7 +160,7 @@ def bench_integrators(
 ) -> None:
     """ms per step of each integrator, and the largest stable dt per Table 1 set."""
     from burnsim import bench
-    from burnsim.scenes import TABLE_1
+    from burnsim.run.scenes import TABLE_1
 
     if not 0 < scale <= 1e6:
         raise fail(f"--scale = {scale}: allowed range is (0, 1e6]")

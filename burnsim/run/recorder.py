@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from burnsim.model import Model
-from burnsim.state import State
+from burnsim.run.model import Model
+from burnsim.run.state import State
 
 
 @dataclass(frozen=True)

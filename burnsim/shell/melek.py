@@ -5,7 +5,7 @@ process: as Liu et al. describe them, "the amount of deformation D of each
 control vertex [is used] to estimate the position of all the other control
 vertexes affected by it". We read that as a kinematic model and follow it:
 
-- Each couple's total turn is the turn of our model (:mod:`burnsim.deformation`)
+- Each couple's total turn is the turn of our model (:mod:`burnsim.shell.deformation`)
   accumulated on the baseline's own sheet: the same ``alpha`` and ``beta``, the
   heat and pyrolysis computed on its own geometry, under flames on its own
   burning cells. The fold angle at a couple is its rest curvature times the
@@ -85,7 +85,7 @@ def chain_lattice(rest: np.ndarray, curvature: np.ndarray, spacing: tuple[float,
 
 
 def source_point(source, spacing: float) -> np.ndarray:
-    """Where an ignition source (:class:`burnsim.ignition.Source`) lies: ``(x, y)`` [m],
+    """Where an ignition source (:class:`burnsim.fire.ignition.Source`) lies: ``(x, y)`` [m],
     the middle of a point or segment, or the centroid of a mask's cells (size ``spacing``)."""
     if source.mask is None:
         return source.segment.mean(axis=0)

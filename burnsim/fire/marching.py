@@ -2,10 +2,10 @@
 
 The front solver is a Dijkstra / fast-marching loop (a binary heap of the
 band cells by tentative arrival time): a loop whose order matters, which NumPy
-cannot express, so it is compiled with Numba. :mod:`burnsim.spread` holds the
+cannot express, so it is compiled with Numba. :mod:`burnsim.fire.spread` holds the
 front's data and documents the local updates; this module is only the loop.
 
-All arrays are the padded flat arrays of :mod:`burnsim.grid` (a border of 2
+All arrays are the padded flat arrays of :mod:`burnsim.fire.grid` (a border of 2
 cells that never burns, so ``c +- 2 * offset`` needs no bounds check).
 """
 
@@ -74,7 +74,7 @@ def _difference(xc, xn, t1, xn2, t2, rest, factored, a, b, s0, t0, gradient):
 @njit(cache=True, error_model="numpy")
 def _solve(s, t0c, ok_u, au, bu, tu, eu, ok_v, av, bv, tv, ev, burn, since):
     """The eikonal candidate [s] from the upwind data of both axes (see
-    :mod:`burnsim.spread`): the two-sided root where its characteristic lies inside
+    :mod:`burnsim.fire.spread`): the two-sided root where its characteristic lies inside
     the upwind cone, else the better one-sided one; none later than an upwind
     neighbour's burn-out, none before ``since``; inf for none."""
     guu = eu[0] * eu[0] + eu[1] * eu[1] + eu[2] * eu[2]
@@ -215,7 +215,7 @@ def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres
     each cell's place in it, -1 outside it, as it is found and as it is left).
     ``arrival``, ``ignited``, ``in_band`` and ``origin`` are updated in place.
 
-    A cell's candidate time (see :mod:`burnsim.spread`): the paper's rule
+    A cell's candidate time (see :mod:`burnsim.fire.spread`): the paper's rule
     ``min_n T_n + |x_c - x_n| (s_c + s_n) / 2`` over its ignited neighbours, or
     the eikonal update from the upwind neighbour along each axis, factored by the
     source (``origin``) of its earliest ignited edge neighbour.

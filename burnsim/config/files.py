@@ -19,7 +19,7 @@ from typing import Any
 import tomli_w
 from pydantic import ValidationError
 
-from burnsim.config import Experiment
+from burnsim.config.experiment import Experiment
 from burnsim.errors import BurnsimError
 
 DEFAULT_EXPERIMENT = "paper"
@@ -31,10 +31,11 @@ def experiments_dir() -> Path:
     env = os.environ.get("BURNSIM_EXPERIMENTS")
     if env:
         return Path(env)
-    checkout = Path(__file__).resolve().parent.parent / "experiments"
+    package = Path(__file__).resolve().parents[1]
+    checkout = package.parent / "experiments"
     if checkout.is_dir():
         return checkout
-    return Path(__file__).resolve().parent / "_experiments"  # where the wheel puts them
+    return package / "_experiments"  # where the wheel puts them
 
 
 def experiment_names() -> list[str]:
@@ -207,9 +208,9 @@ def check_inputs(config: Experiment, source: str) -> None:
     """What a run needs besides a valid config: the mask images it reads, and the memory
     it will take on this machine. A ConfigError naming the field for each problem, so
     that ``validate`` refuses what ``run`` would."""
+    from burnsim.config.masks import load_mask
+    from burnsim.config.resources import memory_problem
     from burnsim.errors import BurnsimError
-    from burnsim.ignition import load_mask
-    from burnsim.resources import memory_problem
 
     cells = config.sheet.cells
     problems = []

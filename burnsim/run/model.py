@@ -1,7 +1,7 @@
 """What a run never changes, built once from a config.
 
 Like a physics engine's model: geometry, material, ignition sources and the
-spread kernel. Everything that evolves lives in :mod:`burnsim.state`.
+spread kernel. Everything that evolves lives in :mod:`burnsim.run.state`.
 """
 
 from __future__ import annotations
@@ -10,11 +10,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from burnsim import ignition, spread
 from burnsim.config import Experiment
-from burnsim.grid import Grid
-from burnsim.lattice import LatticeModel, build_lattice
-from burnsim.particles import ParticleModel
+from burnsim.config.masks import load_mask
+from burnsim.fire import ignition, spread
+from burnsim.fire.grid import Grid
+from burnsim.fire.particles import ParticleModel
+from burnsim.shell.lattice import LatticeModel, build_lattice
 
 
 @dataclass(frozen=True)
@@ -65,7 +66,7 @@ def _sources(config: Experiment, grid: Grid) -> list[ignition.Source]:
              for p in config.ignition.points]
     found += [ignition.Source(line.time, segment=np.array([line.start, line.end], dtype=float))
               for line in config.ignition.lines]
-    found += [ignition.Source(m.time, mask=ignition.load_mask(m.path, grid.rows, grid.cols,
+    found += [ignition.Source(m.time, mask=load_mask(m.path, grid.rows, grid.cols,
                                                              m.threshold))
               for m in config.ignition.masks]
     return sorted(found, key=lambda source: source.start)

@@ -10,18 +10,19 @@ import math
 
 import numpy as np
 
-from burnsim import deformation, ffd, forces, heat, materials, melek, particles, spread
-from burnsim.integrators import (
+from burnsim.fire import heat, particles, spread
+from burnsim.run.metrics import LIVE_SPRING
+from burnsim.run.model import Model
+from burnsim.run.state import LatticeState, State
+from burnsim.shell import deformation, ffd, forces, materials, melek
+from burnsim.shell.integrators import (
     Dynamics,
     auto_substeps,
     explicit_step,
     implicit_step,
     symplectic_step,
 )
-from burnsim.lattice import LatticeModel
-from burnsim.metrics import LIVE_SPRING
-from burnsim.model import Model
-from burnsim.state import LatticeState, State
+from burnsim.shell.lattice import LatticeModel
 
 
 def burning_geometry(model: Model, state: State,

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from burnsim.config import Experiment
+from burnsim.config.experiment import Experiment
 
 PROCESS_BYTES = 184 * 2**20
 FLAT_BYTES_PER_CELL = 165

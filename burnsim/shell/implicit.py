@@ -46,7 +46,7 @@ from numba import njit
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
-from burnsim.forces import spring_forces
+from burnsim.shell.forces import spring_forces
 
 #: A vertex this close above the ground plane [m] rests on it (round-off of the
 #: ground projection, which puts it exactly there).

@@ -1,0 +1,155 @@
+"""The whole experiment config: its sections, how long it runs, and the checks across them.
+
+A config that validates here is one the simulation can run: the front crosses few enough
+cells per step, the lattice's integrator is stable at ``dt`` (or takes enough substeps), and
+the sections agree with one another.
+"""
+
+from __future__ import annotations
+
+import math
+
+from pydantic import Field, model_validator
+
+from burnsim.config.schema import (
+    Environment,
+    Ignition,
+    Integrator,
+    Lattice,
+    Particles,
+    Recording,
+    Sheet,
+    Spread,
+    Strict,
+)
+
+#: Most cells the front may cross in one step before the in-step relaxation gets costly.
+MAX_CELLS_PER_STEP = 8.0
+
+
+def stable_step_bound(config: Experiment) -> float:
+    """Largest explicit step [s] for the lattice: ``0.9 * 2 / sqrt(2 sum(k) / m)``.
+
+    Uses the stiffest node (sum of its springs' stiffness: 4 structural, 4 shear,
+    4 flexion, and 5 between the faces) and the lightest vertex mass
+    (the residual mass of a burnt area), so the bound holds for the whole run.
+    Explicit damping adds ``dt < 2 m / c`` for the explicit scheme.
+    """
+    lattice = config.lattice
+    vertices = 2 * (lattice.nx + 1) * (lattice.ny + 1)
+    mass = lattice.mass / vertices * lattice.residual_mass * 0.25
+    k_between = lattice.Kbetween if lattice.Kbetween is not None else lattice.Kstructure
+    k_sum = 4 * (lattice.Kstructure + lattice.Kshear + lattice.Kflex) + 5 * k_between
+    bound = 0.9 * 2.0 / math.sqrt(2.0 * k_sum / mass)
+    damping = lattice.Cdamping / vertices
+    if config.integrator.scheme == "explicit" and damping > 0:
+        bound = min(bound, 0.9 * 2.0 * mass / damping)
+    return bound
+
+
+class Experiment(Strict):
+    """One named experiment: a scene, how long to run it, and what to record."""
+
+    name: str = Field(
+        ..., pattern=r"^[a-z0-9][a-z0-9_-]*$", max_length=64,
+        description="experiment name: lower-case letters, digits, '-' and '_'",
+    )
+    description: str = Field("", max_length=2000, description="what the experiment shows")
+    seed: int = Field(0, ge=0, le=2**32 - 1, description="random seed [1], range [0, 2^32)")
+    duration: float | None = Field(
+        None, gt=0.0, le=86400.0,
+        description="simulated time [s], range (0, 86400]; give this or steps",
+    )
+    steps: int | None = Field(
+        None, ge=1, le=10_000_000, description="number of steps [1]; give this or duration",
+    )
+    dt: float = Field(1.0 / 30.0, gt=0.0, le=1.0, description="time step [s], range (0, 1]")
+    sheet: Sheet
+    ignition: Ignition
+    spread: Spread = Field(default_factory=Spread)
+    lattice: Lattice | None = Field(None, description="deforming lattice; a flat sheet if unset")
+    particles: Particles | None = Field(None, description="fire particles; none if unset")
+    integrator: Integrator = Field(default_factory=Integrator)
+    environment: Environment = Field(default_factory=Environment)
+    recording: Recording = Field(default_factory=Recording)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Experiment:
+        if (self.duration is None) == (self.steps is None):
+            raise ValueError("give exactly one of duration [s] or steps")
+        side = self.sheet.side
+        for kind, items in (("points", self.ignition.points), ("lines", self.ignition.lines)):
+            for k, item in enumerate(items):
+                coords = [(item.x, item.y)] if kind == "points" else [item.start, item.end]
+                for x, y in coords:
+                    if x > side or y > side:
+                        raise ValueError(
+                            f"ignition.{kind}.{k} = ({x}, {y}) lies outside the sheet: "
+                            f"coordinates must be in [0, {side}] m"
+                        )
+        cells_per_step = self.sheet.material.V0 * self.sheet.cells / 128.0 * self.dt
+        if cells_per_step > MAX_CELLS_PER_STEP:
+            dt_max = MAX_CELLS_PER_STEP * 128.0 / (self.sheet.material.V0 * self.sheet.cells)
+            raise ValueError(
+                f"dt = {self.dt} s lets the front cross {cells_per_step:.1f} cells per step; "
+                f"at most {MAX_CELLS_PER_STEP:g} allowed: dt <= {dt_max:.4g} s for this V0 and N"
+            )
+        if self.lattice is not None:
+            self._check_lattice(self.lattice)
+        return self
+
+    def _check_lattice(self, lattice: Lattice) -> None:
+        cells = self.sheet.cells
+        if lattice.heat_source == "particles" and self.particles is None:
+            raise ValueError(
+                "lattice.heat_source = particles needs a [particles] section (the flames "
+                "that heat the lattice); add one, or set lattice.heat_source = "
+                "\"flame_points\" for fixed points above the burning cells")
+        ground = self.environment.ground
+        if ground is not None and ground > -0.5 * lattice.thickness + 1e-12:
+            raise ValueError(
+                f"environment.ground = {ground} m lies above the sheet's bottom face "
+                f"(z = {-0.5 * lattice.thickness:g} m): the table must be below the sheet, "
+                "ground <= -lattice.thickness / 2")
+        if lattice.nx > cells or lattice.ny > cells:
+            raise ValueError(
+                f"lattice.nx = {lattice.nx}, lattice.ny = {lattice.ny}: the lattice may not be "
+                f"finer than the cells (at most sheet.cells = {cells} per side)")
+        if lattice.basis == "bernstein" and max(lattice.nx, lattice.ny) > 32:
+            raise ValueError("lattice.basis = bernstein: degree above 32 is not supported "
+                             "(its weights underflow); use nx, ny <= 32 or trilinear")
+        bound = stable_step_bound(self)
+        scheme = self.integrator.scheme
+        if scheme == "explicit" and self.dt > bound:
+            raise ValueError(
+                f"integrator.scheme = explicit is unstable at dt = {self.dt} s for these springs "
+                f"and masses (bound {bound:.3g} s); use symplectic or projective, or a smaller dt")
+        substeps = self.integrator.substeps
+        if scheme == "symplectic" and substeps is not None and substeps * bound < self.dt:
+            needed = math.ceil(self.dt / bound)
+            raise ValueError(
+                f"integrator.substeps = {substeps} is too few for these springs and masses: "
+                f"symplectic Euler needs at least {needed} at dt = {self.dt:.4g} s (its stable "
+                f"step is {bound:.3g} s); leave it unset for automatic substeps")
+        if scheme == "symplectic" and substeps is None:
+            needed = math.ceil(self.dt / bound)
+            if needed > self.integrator.max_substeps:
+                raise ValueError(
+                    f"integrator: these springs need {needed} symplectic substeps per step, "
+                    f"more than integrator.max_substeps = {self.integrator.max_substeps}; "
+                    "use scheme = projective or a smaller dt")
+
+    @property
+    def total_steps(self) -> int:
+        """Steps the run takes: `steps`, or `duration / dt` rounded up.
+
+        A quotient within a relative 1e-9 of a whole number counts as that number, so
+        a `dt` written to 13 digits (0.0333333333333) gives 1,200 steps for 40 s, not 1,201.
+        """
+        if self.steps is not None:
+            return self.steps
+        ratio = self.duration / self.dt
+        nearest = round(ratio)
+        if abs(ratio - nearest) <= 1e-9 * max(1.0, ratio):
+            return max(1, nearest)
+        return max(1, math.ceil(ratio))

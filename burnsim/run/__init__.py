@@ -1,0 +1,13 @@
+"""The run: what a run is and how it steps.
+
+- :mod:`~burnsim.run.model`: what a run never changes, built once from a config.
+- :mod:`~burnsim.run.state`: what it changes, step by step.
+- :mod:`~burnsim.run.step`: one step, the processes in DESIGN.md's order.
+- :mod:`~burnsim.run.sheet`: the shell's part of a step, on Model and State.
+- :mod:`~burnsim.run.simulate`: the run loop, its frame schedule and its checks.
+- :mod:`~burnsim.run.metrics`: observables, pure functions of Model and State.
+- :mod:`~burnsim.run.appearance`: what the sheet looks like (display mesh, colours).
+- :mod:`~burnsim.run.scenes`: Table 1 and controlled lattice cases for tests and benchmarks.
+- :mod:`~burnsim.run.recorder`: the protocol a recorder implements (the run never knows where
+  its output goes).
+"""
