@@ -1,29 +1,34 @@
 """Benchmarks: speed against error, printed as tables (never asserted in tests).
 
-``burnsim bench`` (:mod:`burnsim.cli.bench`) runs them.
+One module per suite: :mod:`~burnsim.bench.spread` (front solvers against exact arrival
+times, spread-only scaling, the speed-against-error plot), :mod:`~burnsim.bench.particles`
+(eq. 2, exact and binned), :mod:`~burnsim.bench.integrators` (stability, cost and error of
+each scheme) and :mod:`~burnsim.bench.scenes` (every experiment's steps/s and where they go);
+:mod:`~burnsim.bench.tables` holds what they share. ``burnsim bench`` (:mod:`burnsim.cli.bench`)
+runs them.
 """
 
-from burnsim.bench.spread import (
-    PROCESSES,
+from burnsim.bench.integrators import (
     SHIPPED_SETS,
-    SPEED,
-    case_fields,
-    dense_rule_times,
-    format_table,
     integrator_rows,
     integrator_step_time,
     largest_stable_dt,
-    markdown_table,
-    particle_heat_timing,
+)
+from burnsim.bench.particles import particle_heat_timing
+from burnsim.bench.scenes import PROCESSES, scene_rows
+from burnsim.bench.spread import (
+    SPEED,
+    case_fields,
+    dense_rule_times,
     plot_speed_error,
     point_source_case,
     scaling_rows,
-    scene_rows,
     skfmm_times,
     spread_accuracy,
     spread_rows,
     spread_step_time,
 )
+from burnsim.bench.tables import format_table, markdown_table
 
 __all__ = ["PROCESSES", "SHIPPED_SETS", "SPEED", "case_fields", "dense_rule_times",
            "format_table", "integrator_rows", "integrator_step_time", "largest_stable_dt",

@@ -1,0 +1,113 @@
+"""The folders are the architecture: imports run from the edges down, never back up.
+
+The parts, lowest first: the base (``errors``, ``version``), ``config`` (what a run is asked to
+be), ``fire`` (cells, front, flames, heat), ``shell`` (the lattice and its physics; it embeds
+the fire's cell grid), ``run`` (model, state, step, metrics, scenes, the recorder protocol),
+``recording`` (Rerun), ``sweep`` and ``bench`` (side by side, neither importing the other), then
+``cli``; the package's ``__init__`` is the public API on top. Read from the source with ``ast``,
+so the rule holds for every import, also those inside functions.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "burnsim"
+
+#: Each part and its height; a module may import from its own part and from lower heights.
+HEIGHT = {"errors": 0, "version": 0, "config": 1, "fire": 2, "shell": 3, "run": 4,
+          "recording": 5, "sweep": 6, "bench": 6, "cli": 7, "": 8}
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def modules() -> dict[str, Path]:
+    return {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def part(module: str) -> str:
+    """``burnsim.fire.spread`` -> ``fire``; the package itself -> ``''``."""
+    names = module.split(".")
+    return names[1] if len(names) > 1 else ""
+
+
+def imported(module: str, path: Path, known: set[str]) -> set[str]:
+    """The burnsim modules that ``module`` imports (a name imported from a package counts as
+    its submodule where one exists)."""
+    tree = ast.parse(path.read_text())
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join(anchor + ([base] if base else []))
+            for alias in node.names:
+                sub = f"{base}.{alias.name}"
+                found.add(sub if sub in known else base)
+    return {name for name in found if name == "burnsim" or name.startswith("burnsim.")}
+
+
+def graph() -> dict[str, set[str]]:
+    found = modules()
+    known = set(found)
+    return {name: imported(name, path, known) - {name} for name, path in found.items()}
+
+
+def test_every_module_is_in_a_known_part():
+    unknown = sorted(name for name in modules() if part(name) not in HEIGHT)
+    assert unknown == []
+
+
+def test_imports_run_from_the_edges_down():
+    upward = []
+    for module, targets in graph().items():
+        for target in targets:
+            own, other = part(module), part(target)
+            if own == other:
+                continue
+            if HEIGHT[other] >= HEIGHT[own]:
+                upward.append(f"{module} -> {target}")
+    assert sorted(upward) == []
+
+
+def test_no_import_cycle():
+    edges = graph()
+    # A package's __init__ importing its own submodules is how it re-exports them, not a cycle.
+    for module, targets in edges.items():
+        if modules()[module].name == "__init__.py":
+            edges[module] = {t for t in targets if not t.startswith(module + ".")}
+    state: dict[str, int] = {}
+    cycles = []
+
+    def visit(node: str, trail: list[str]) -> None:
+        state[node] = 1
+        for target in sorted(edges.get(node, ())):
+            if state.get(target) == 1:
+                cycles.append(" -> ".join(trail[trail.index(target):] + [target]))
+            elif target not in state:
+                visit(target, trail + [target])
+        state[node] = 2
+
+    for node in sorted(edges):
+        if node not in state:
+            visit(node, [node])
+    assert cycles == []
+
+
+@pytest.mark.parametrize("module", sorted(modules()))
+def test_long_modules_say_why(module):
+    path = modules()[module]
+    lines = len(path.read_text().splitlines())
+    if lines > 400:
+        docstring = ast.get_docstring(ast.parse(path.read_text())) or ""
+        assert "lines" in docstring, f"{module} has {lines} lines and no reason in its docstring"
