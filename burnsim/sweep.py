@@ -5,6 +5,10 @@ then go to a local process pool or a Dask distributed scheduler (:func:`execute`
 and each comes back as one row of the results table (:class:`Row`): the overrides,
 seed, wall time, steps/s, the final value of every metric and the recording's path,
 or the error that stopped it. A run never knows where it runs.
+
+Stopped by Ctrl-C or SIGTERM, a sweep cancels the runs not yet started, stops the running
+ones (each keeps its recording so far, renamed into place) and ends its worker processes,
+so that every recording in the folder has its row and every row's recording is there.
 """
 
 from __future__ import annotations
@@ -12,14 +16,15 @@ from __future__ import annotations
 import csv
 import itertools
 import os
-from collections.abc import Iterator
+import signal
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from burnsim.config.files import ConfigError, check_inputs, load_experiment
+from burnsim.config.files import ConfigError, check_inputs, load_experiment, parse_override
 from burnsim.errors import BurnsimError, NonFiniteStateError
 
 
@@ -45,7 +50,17 @@ class Variant:
 
     @property
     def overrides(self) -> list[str]:
+        """Its grid point as ``path=value`` overrides (as the table and labels show it)."""
         return [f"{path}={value}" for path, value in self.settings]
+
+    @property
+    def config_overrides(self) -> list[str]:
+        """The overrides its config is loaded with: a swept ``seed`` is :attr:`seed`."""
+        return [f"{path}={value}" for path, value in self.settings if path != "seed"]
+
+    def load(self):
+        """Its validated config."""
+        return load_experiment(self.experiment, self.config_overrides, seed=self.seed)
 
 
 @dataclass
@@ -97,29 +112,69 @@ def plan(experiment: str, grids: list[str], repeat: int, out_dir: Path) -> list[
     """Every variant of the sweep, each validated as ``run`` would (config, files, memory);
     a ConfigError listing every invalid variant if any is, before anything runs."""
     if repeat < 1:
-        raise ConfigError("--repeat", [f"--repeat {repeat}: must be at least 1"])
+        raise ConfigError(f"--repeat {repeat}", ["must be at least 1"])
     axes = [parse_grid(text) for text in grids]
     paths = [path for path, _ in axes]
-    if len(set(paths)) != len(paths):
-        raise ConfigError("--grid", ["a field is given by two --grid options"])
+    twice = sorted({path for path in paths if paths.count(path) > 1})
+    if twice:
+        raise ConfigError("--grid", [f"{path}: given by two --grid options; list all its "
+                                     "values in one" for path in twice])
     base = load_experiment(experiment)
     points = list(itertools.product(*[[(path, v) for v in values] for path, values in axes]))
     width = len(str(len(points) * repeat - 1))
     variants, problems = [], []
     for point, k in itertools.product(points, range(repeat)):
         index = len(variants)
-        variant = Variant(index, experiment, tuple(point), k, base.seed + k,
-                          out_dir / f"{base.name}-{index:0{width}d}.rrd")
         try:
-            check_inputs(load_experiment(experiment, variant.overrides, seed=variant.seed),
-                         experiment)
+            seed = swept_seed(dict(point), base.seed) + k
+            variant = Variant(index, experiment, tuple(point), k, seed,
+                              out_dir / f"{base.name}-{index:0{width}d}.rrd")
+            check_inputs(variant.load(), experiment)
         except ConfigError as exc:
-            problems += [f"run {index} ({', '.join(variant.overrides) or 'base'}): {p}"
-                         for p in exc.problems]
+            label = ", ".join(f"{path}={value}" for path, value in point) or "base"
+            problems += [f"run {index} ({label}): {p}" for p in exc.problems]
+            continue
         variants.append(variant)
     if problems:
         raise ConfigError(experiment, problems)
     return variants
+
+
+def swept_seed(point: dict[str, str], seed: int) -> int:
+    """The seed of a grid point: its ``seed`` value where the grid sweeps it, else ``seed``."""
+    if "seed" not in point:
+        return seed
+    _, value = parse_override(f"seed={point['seed']}")
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**32:
+        raise ConfigError("--grid", [f"seed = {point['seed']}: must be an integer in "
+                                     "[0, 2^32)"])
+    return value
+
+
+#: In a worker process: whether it runs a variant now (None outside a worker).
+_worker_running: list[bool] | None = None
+
+
+def _stop_worker(signum, frame) -> None:
+    """A worker's SIGTERM handler: stop the run where it is, as Ctrl-C would (its
+    recording is closed on the way out, and then the worker ends); an idle worker ends.
+    Once: the pool sends its other workers SIGTERM again when one ends, which must not
+    cut a recording's closing short."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if _worker_running is not None and _worker_running[0]:
+        raise KeyboardInterrupt
+    os._exit(0)
+
+
+def _worker_setup() -> None:
+    """A worker leaves Ctrl-C to the sweep (which stops it) and stops on SIGTERM."""
+    global _worker_running
+    _worker_running = [False]
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _stop_worker)
+
+
+STOPPED = "stopped: the sweep was interrupted (its recording so far is kept)"
 
 
 def run_variant(variant: Variant) -> Row:
@@ -129,14 +184,23 @@ def run_variant(variant: Variant) -> Row:
 
     row = Row(variant)
     recorder = None
+    if _worker_running is not None:
+        _worker_running[0] = True
     try:
-        config = load_experiment(variant.experiment, variant.overrides, seed=variant.seed)
+        config = variant.load()
         recorder = RerunRecorder(variant.out, config)
         result = simulate(config, recorder=recorder)
     except (NonFiniteStateError, BurnsimError) as exc:
         row.error = str(exc)
         row.recorded = recorder is not None and recorder.written
         return row
+    except KeyboardInterrupt:
+        if _worker_running is not None:  # a worker the sweep stopped: its recording is
+            os._exit(0)  # closed; the sweep finds it and writes its row
+        raise
+    finally:
+        if _worker_running is not None:
+            _worker_running[0] = False
     row.recorded = recorder.written
     row.wall_time = result.build_time + result.wall_time
     row.steps_per_s = result.steps / result.wall_time if result.wall_time > 0 else 0.0
@@ -146,28 +210,70 @@ def run_variant(variant: Variant) -> Row:
     return row
 
 
-def execute(variants: list[Variant], workers: int | None = None,
-            scheduler: str | None = None) -> Iterator[Row]:
-    """Rows as the runs finish: on ``workers`` local processes (default: the cores; 1
-    runs here, in this process), or on the Dask scheduler at ``scheduler``. Closing the
-    iterator (Ctrl-C) cancels the runs not yet started."""
-    if scheduler is not None:
-        yield from _on_dask(variants, scheduler)
-        return
-    workers = workers or os.cpu_count() or 1
-    if workers == 1:
-        for variant in variants:
-            yield run_variant(variant)
-        return
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(variants)))
+def execute(variants: list[Variant], on_row: Callable[[Row], None],
+            workers: int | None = None, scheduler: str | None = None) -> None:
+    """Run the variants, handing each row to ``on_row`` as its run ends: on ``workers``
+    local processes (default: the cores; 1 runs here, in this process), or on the Dask
+    scheduler at ``scheduler``.
+
+    Stopped (KeyboardInterrupt: Ctrl-C, or SIGTERM where the caller raises it), the runs
+    not started are cancelled, the running ones stopped and their processes ended; each
+    stopped run whose recording was written gets a row saying so; then the exception
+    goes on."""
+    reported: set[int] = set()
+
+    def report(row: Row) -> None:
+        if row.variant.index not in reported:
+            reported.add(row.variant.index)
+            on_row(row)
+
     try:
-        for future in as_completed([pool.submit(run_variant, v) for v in variants]):
-            yield future.result()
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if scheduler is not None:
+            _on_dask(variants, scheduler, report)
+        elif (workers or os.cpu_count() or 1) == 1:
+            for variant in variants:
+                report(run_variant(variant))
+        else:
+            _on_pool(variants, min(workers or os.cpu_count() or 1, len(variants)), report)
+    except KeyboardInterrupt:
+        for variant in variants:  # a run stopped before it could report: its recording
+            for partial in variant.out.parent.glob(f".{variant.out.name}.*.partial.rrd"):
+                partial.unlink(missing_ok=True)  # a run killed before it could close
+            if variant.index not in reported and variant.out.is_file():
+                report(Row(variant, recorded=True, error=STOPPED))
+        raise
 
 
-def _on_dask(variants: list[Variant], scheduler: str) -> Iterator[Row]:
+#: Seconds a stopped worker has to close its recording before it is killed.
+WORKER_GRACE = 30.0
+
+
+def _on_pool(variants: list[Variant], workers: int, report: Callable[[Row], None]) -> None:
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_setup)
+    futures = [pool.submit(run_variant, v) for v in variants]
+    try:
+        for future in as_completed(futures):
+            report(future.result())
+    except KeyboardInterrupt:
+        # The pool has no public way to stop a running task: end its processes (each
+        # closes its recording on SIGTERM), and kill any that do not end in time.
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)  # the runs not started
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(WORKER_GRACE)
+            if process.is_alive():
+                process.kill()
+        pool.shutdown(wait=True)
+        for future in futures:  # runs that ended before the stop was seen
+            if future.done() and not future.cancelled() and future.exception() is None:
+                report(future.result())
+        raise
+    pool.shutdown(wait=True)
+
+
+def _on_dask(variants: list[Variant], scheduler: str, report: Callable[[Row], None]) -> None:
     try:
         from distributed import Client
         from distributed import as_completed as dask_completed
@@ -176,15 +282,24 @@ def _on_dask(variants: list[Variant], scheduler: str) -> Iterator[Row]:
                            "'burnsim[cluster]'") from None
     try:
         client = Client(scheduler, timeout="10s")
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError) as exc:
         raise BurnsimError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     futures = client.map(run_variant, variants, pure=False)
     try:
         for future in dask_completed(futures):
-            yield future.result()
+            report(future.result())
     finally:
         client.cancel([f for f in futures if not f.done()])
         client.close()
+
+
+def earlier_sweep(out: Path) -> list[str]:
+    """The files of an earlier sweep in ``out`` (its table, overlay and run recordings),
+    by name; empty when ``out`` is missing or holds none."""
+    if not out.is_dir():
+        return []
+    return sorted(p.name for p in out.iterdir()
+                  if p.is_file() and (p.name == "results.csv" or p.suffix == ".rrd"))
 
 
 def table_columns(rows: list[Row]) -> list[str]:

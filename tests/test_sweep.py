@@ -141,6 +141,14 @@ def wait_for_address(path, timeout=60.0):
     raise AssertionError("the Dask scheduler did not start")
 
 
+def table_and_folder_agree(out, rows):
+    """Every run recording in the folder has its row, and every row's recording is there."""
+    on_disk = {str(p) for p in out.glob("spread-circle-*.rrd")}
+    listed = {r["recording"] for r in rows if r["recording"]}
+    assert on_disk == listed
+    assert not list(out.glob(".*.partial.rrd"))  # no half-written file left behind
+
+
 def test_ctrl_c_cancels_the_pending_runs_and_keeps_the_finished_ones(tmp_path):
     import signal
 
@@ -157,5 +165,94 @@ def test_ctrl_c_cancels_the_pending_runs_and_keeps_the_finished_ones(tmp_path):
     assert sweep_process.returncode == 130, stderr
     assert "interrupted" in stderr and "the rest cancelled" in stderr
     rows = read_table(tmp_path)
-    assert 1 <= len(rows) < 4 and all(r["error"] == "" for r in rows)
-    assert not (tmp_path / "spread-circle-3.rrd").exists()  # never started
+    finished = [r for r in rows if r["error"] == ""]
+    stopped = [r for r in rows if r["error"]]
+    assert 1 <= len(finished) < 4 and len(rows) <= 4
+    assert all(r["error"].startswith("stopped: the sweep was interrupted") for r in stopped)
+    table_and_folder_agree(tmp_path, rows)
+
+
+def test_sigterm_stops_the_workers_and_writes_the_finished_rows(tmp_path):
+    """As from ``timeout`` or a scheduler: exit 143, the runs not started cancelled, the
+    running ones stopped with their recordings so far, no worker left alive."""
+    import signal
+    import time
+
+    sweep_process = subprocess.Popen(
+        [sys.executable, "-m", "burnsim.cli", "sweep", "spread-circle", "--grid",
+         "sheet.cells=256,257,512,513,514,515", "--grid", "dt=0.01", "--out", str(tmp_path),
+         "--workers", "2"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ, CI="1"),
+        start_new_session=True)
+    for line in sweep_process.stderr:  # two runs have finished: the 512s are running
+        if line.startswith("run 2/6 done"):
+            time.sleep(1.0)
+            sweep_process.send_signal(signal.SIGTERM)
+            break
+    _, stderr = sweep_process.communicate(timeout=120)
+    assert sweep_process.returncode == 143, stderr
+    assert "terminated" in stderr and "Traceback" not in stderr
+    left = subprocess.run(["pgrep", "-g", str(sweep_process.pid)], capture_output=True,
+                          text=True).stdout.split()
+    assert left == [], f"worker processes still alive: {left}"
+    rows = read_table(tmp_path)
+    assert 2 <= len(rows) < 6
+    assert sum(r["error"] == "" for r in rows) >= 2
+    table_and_folder_agree(tmp_path, rows)
+    assert (tmp_path / "sweep.rrd").is_file()
+
+
+def test_the_seed_can_be_swept(tmp_path):
+    done = CliRunner().invoke(app, ["sweep", "spread-lines", "--grid", "sheet.cells=16",
+                                    "--grid", "seed=3,8", "--out", str(tmp_path),
+                                    "--workers", "1"])
+    assert done.exit_code == 0, done.output
+    rows = read_table(tmp_path)
+    assert [int(r["seed"]) for r in rows] == [3, 8]
+    for row in rows:
+        alone = simulate(load_experiment("spread-lines", ["sheet.cells=16"],
+                                         seed=int(row["seed"]))).final_metrics()
+        assert float(row["burnt_fraction"]) == alone["burnt_fraction"]
+
+
+def test_a_second_sweep_into_the_same_folder_needs_force(tmp_path):
+    assert sweep(tmp_path, "--workers", "2").exit_code == 0
+    again = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=16",
+                                     "--out", str(tmp_path)])
+    assert again.exit_code == 2 and "holds an earlier sweep" in again.stderr
+    assert len(read_table(tmp_path)) == 4  # untouched
+    forced = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=16",
+                                      "--out", str(tmp_path), "--force", "--workers", "1"])
+    assert forced.exit_code == 0, forced.output
+    rows = read_table(tmp_path)
+    assert len(rows) == 1
+    table_and_folder_agree(tmp_path, rows)  # the old sweep's recordings are gone
+
+
+def test_a_refused_sweep_creates_no_folder(tmp_path):
+    out = tmp_path / "never"
+    done = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=1",
+                                    "--out", str(out)])
+    assert done.exit_code == 2 and not out.exists()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--repeat", "0"], "error: --repeat 0: must be at least 1"),
+    (["--grid", "sheet.cells=24"],
+     "error: --grid: sheet.cells: given by two --grid options; list all its values in one"),
+    (["--grid", "seed=1.5"], "seed = 1.5: must be an integer in [0, 2^32)"),
+])
+def test_bad_sweep_options_are_one_line(tmp_path, args, message):
+    done = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=16",
+                                    *args, "--out", str(tmp_path / "x")])
+    assert done.exit_code == 2 and message in done.stderr, done.output
+    assert "Traceback" not in done.output
+
+
+def test_a_scheduler_address_dask_cannot_read_is_one_line(tmp_path):
+    pytest.importorskip("distributed")
+    done = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=16",
+                                    "--out", str(tmp_path), "--scheduler",
+                                    "http://localhost"])
+    assert done.exit_code == 2 and "--scheduler http://localhost: cannot connect" in (
+        done.stderr), done.output

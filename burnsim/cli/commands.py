@@ -252,54 +252,76 @@ def sweep(
     scheduler: Annotated[str | None, typer.Option(
         metavar="tcp://host:port", help="run on this Dask scheduler instead (burnsim[cluster]); "
         "its workers must see --out")] = None,
+    force: Annotated[bool, typer.Option(
+        "--force", help="replace an earlier sweep in --out (its table and recordings)")] = False,
     verbose: Verbose = False,
 ) -> None:
     """Run every combination of the grids, each to its own recording, into one results
     table (results.csv: overrides, seed, wall time, steps/s, final metrics, recording) and
     one overlay recording of every run's metrics (sweep.rrd)."""
     rerun_logs(verbose)
-    from burnsim.sweep import execute, plan
+    from burnsim.sweep import earlier_sweep, execute, plan
 
     if workers is not None and workers < 1:
         raise fail(f"--workers {workers}: must be at least 1")
     if workers is not None and scheduler is not None:
         raise fail("--workers and --scheduler: give one or the other (a cluster's workers "
                    "are its own)")
+    if out.exists() and not out.is_dir():
+        raise fail(f"--out {out}: exists and is not a folder")
     try:
-        out.mkdir(parents=True, exist_ok=True)
         variants = plan(experiment, grid, repeat, out.resolve())
     except BurnsimError as exc:
         raise fail(str(exc)) from None
+    earlier = earlier_sweep(out)
+    if earlier and not force:
+        raise fail(f"--out {out}: holds an earlier sweep ({', '.join(earlier[:3])}"
+                   f"{', ...' if len(earlier) > 3 else ''}); pass --force to replace it, or "
+                   "give another --out")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        for name in earlier:
+            (out / name).unlink()
     except OSError as exc:
-        raise fail(f"cannot create {out}: {exc.strerror}") from None
+        raise fail(f"cannot prepare {out}: {exc.strerror}") from None
     typer.echo(f"{len(variants)} runs of {experiment} into {out}", err=True)
     bar = None
     if sys.stderr.isatty():
         bar, advance = _progress_bar(len(variants), "run")
         bar.start()
-    rows, interrupted = [], False
+    rows: list = []
+
+    def on_row(row) -> None:
+        rows.append(row)
+        if bar is not None:
+            advance(len(rows), len(variants))
+        status = f"failed: {row.error}" if row.error else f"{row.wall_time:.1f} s"
+        if bar is None or row.error:
+            typer.echo(f"run {len(rows)}/{len(variants)} done (run {row.variant.index}: "
+                       f"{', '.join(row.variant.overrides)}; {status})", err=True)
+
+    stopped = None
+    previous = signal.signal(signal.SIGTERM, terminate)
     try:
-        for row in execute(variants, workers, scheduler):
-            rows.append(row)
-            if bar is not None:
-                advance(len(rows), len(variants))
-            status = f"failed: {row.error}" if row.error else f"{row.wall_time:.1f} s"
-            if bar is None or row.error:
-                typer.echo(f"run {len(rows)}/{len(variants)} done (run {row.variant.index}: "
-                           f"{', '.join(row.variant.overrides)}; {status})", err=True)
-    except KeyboardInterrupt:
-        interrupted = True
+        execute(variants, on_row, workers, scheduler)
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM as Terminated
+        stopped = exc
     except BurnsimError as exc:
         raise fail(str(exc)) from None
     finally:
+        signal.signal(signal.SIGTERM, previous)
         if bar is not None:
             bar.stop()
     if rows:
         _write_sweep(rows, out, experiment)
-    if interrupted:
-        typer.echo(f"interrupted: {len(rows)} of {len(variants)} runs finished, the rest "
-                   "cancelled", err=True)
-        raise typer.Exit(EXIT_INTERRUPTED)
+    if stopped is not None:
+        finished = sum(not row.error for row in rows)
+        table = f"; results: {out / 'results.csv'}" if rows else ""
+        typer.echo(f"{'terminated' if isinstance(stopped, Terminated) else 'interrupted'}: "
+                   f"{finished} of {len(variants)} runs finished, {len(rows) - finished} "
+                   f"stopped or failed, the rest cancelled{table}", err=True)
+        raise typer.Exit(EXIT_TERMINATED if isinstance(stopped, Terminated)
+                         else EXIT_INTERRUPTED)
     failed = [row for row in rows if row.error]
     typer.echo(f"results: {out / 'results.csv'}\nopen every run: rerun {out}/*.rrd\n"
                f"their metrics overlaid: rerun {out / 'sweep.rrd'}")
@@ -316,7 +338,7 @@ def _write_sweep(rows, out: Path, experiment: str) -> None:
     done = sorted((row for row in rows if not row.error), key=lambda r: r.variant.index)
     write_overlay(out / "sweep.rrd", Path(experiment).stem, [
         (", ".join(row.variant.overrides) + f" (seed {row.variant.seed})", row.times,
-         row.series) for row in done])
+         row.series, str(row.variant.out)) for row in done])
 
 
 @app.command()
@@ -335,17 +357,27 @@ def inspect(
     typer.echo(summary.format())
 
 
-def format_comparison(rows: list, only_a: list[str],
-                      only_b: list[str]) -> str:
-    """The table ``burnsim compare`` prints."""
+def format_comparison(comparison) -> str:
+    """What ``burnsim compare`` prints: how the runs differ besides their metrics (a line
+    each), the table of metrics, and why a metric disagrees beyond its values."""
     from burnsim.bench import format_table
 
-    header = ["metric", "first", "second", "largest |diff|", "at step", "agree"]
-    table = [[r.name, f"{r.final_a:.6g}", f"{r.final_b:.6g}", f"{r.largest:.3g}",
-              str(r.step), "yes" if r.agree else "NO"] for r in rows]
-    lines = [format_table(header, table)]
-    lines += [f"only in the first: {', '.join(only_a)}"] if only_a else []
-    lines += [f"only in the second: {', '.join(only_b)}"] if only_b else []
+    def number(value: float, form: str) -> str:
+        return "-" if value != value else format(value, form)
+
+    rows = comparison.rows
+    header = ["metric", "first", "second", "largest |diff|", "at t [s]", "agree"]
+    table = [[r.name, number(r.final_a, ".6g"), number(r.final_b, ".6g"),
+              number(r.largest, ".3g"), number(r.time, ".4g"), "yes" if r.agree else "NO"]
+             for r in rows]
+    lines = [*comparison.differences, format_table(header, table)]
+    notes: dict[str, list[str]] = {}
+    for r in rows:
+        if r.note:
+            notes.setdefault(r.note, []).append(r.name)
+    for note, names in notes.items():
+        lines.append(f"{'every metric' if len(names) == len(rows) > 1 else ', '.join(names)}: "
+                     f"{note}")
     return "\n".join(lines)
 
 
@@ -359,19 +391,21 @@ def compare(
         help="relative tolerance: agree where |a - b| <= rtol * max(|a|, |b|)")] = 1e-9,
     verbose: Verbose = False,
 ) -> None:
-    """Compare two recordings metric by metric: final values side by side, the largest
-    difference over the run and its step. Exit 0 when all agree, 1 when any differs."""
+    """Compare two runs' recordings metric by metric at the same simulated times: final
+    values side by side, the largest difference and when; a line for each way the runs
+    differ besides (experiment, dt, length, frame rate, config). Exit 0 when every metric
+    agrees over the same span of time, 1 when any differs or only one run holds it."""
     rerun_logs(verbose)
     from burnsim.recording.compare import compare_recordings
 
     if not (rtol >= 0.0 and rtol < float("inf")):
         raise fail(f"--rtol {rtol}: must be a finite number >= 0")
     try:
-        rows, only_a, only_b = compare_recordings(first, second, metric, rtol)
+        comparison = compare_recordings(first, second, metric, rtol)
     except BurnsimError as exc:
         raise fail(str(exc)) from None
-    typer.echo(format_comparison(rows, only_a, only_b))
-    if only_a or only_b or not all(row.agree for row in rows):
+    typer.echo(format_comparison(comparison))
+    if not comparison.agree:
         raise typer.Exit(EXIT_DIFFERENT)
 
 

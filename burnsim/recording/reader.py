@@ -12,9 +12,10 @@ import numpy as np
 from rerun.chunk import RrdReader
 
 from burnsim.errors import BurnsimError
-from burnsim.recording.rerun_recorder import PROPERTIES
+from burnsim.recording.rerun_recorder import PROPERTIES, SWEEP_PROPERTIES
 
 _PROPERTY = f"property:{PROPERTIES}:"
+SCALARS = ":Scalars:scalars"  # the column of a metric's values
 
 
 def open_store(path: str | Path):
@@ -36,6 +37,58 @@ def open_store(path: str | Path):
         raise
     except Exception as exc:  # rerun's decoder raises several error types on corrupt input
         raise BurnsimError(f"{path}: not a readable Rerun recording ({exc})") from None
+
+
+def open_run(path: str | Path):
+    """:func:`open_store` of one run's recording; a sweep's overlay is refused, naming
+    the recordings of its runs."""
+    store = open_store(path)
+    sweep = read_sweep(store)
+    if sweep is not None:
+        raise BurnsimError(f"{path}: is the metrics overlay of a sweep of {len(sweep.runs)} "
+                           f"runs of {sweep.experiment}, not one run; give two runs' "
+                           f"recordings (this sweep's are {sweep.recordings_hint()})")
+    return store
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep's overlay (``sweep.rrd``) holds: its experiment and, per run, its
+    label (overrides and seed) and recording."""
+
+    path: Path
+    experiment: str
+    runs: list[str]
+    recordings: list[str]
+
+    def recordings_hint(self) -> str:
+        shown = self.recordings[:2]
+        more = f", ... ({len(self.recordings)} in all)" if len(self.recordings) > 2 else ""
+        return ", ".join(shown) + more if shown else "beside it"
+
+    def format(self) -> str:
+        lines = [f"file           {self.path}",
+                 f"sweep overlay  {len(self.runs)} runs of {self.experiment}, every metric "
+                 "overlaid (open it in the viewer)",
+                 "runs:"]
+        lines += [f"  {label:<40} {recording}"
+                  for label, recording in zip(self.runs, self.recordings, strict=True)]
+        return "\n".join(lines)
+
+
+def read_sweep(store, path: str | Path = "") -> SweepSummary | None:
+    """The sweep a store is the overlay of, or None for a run's recording."""
+    table = _table(store, None, f"/__properties/{SWEEP_PROPERTIES}")
+    if table.num_rows == 0:
+        return None
+    prefix = f"property:{SWEEP_PROPERTIES}:"
+    found = {name[len(prefix):]: value[0] for name, value in table.to_pylist()[0].items()
+             if name.startswith(prefix) and value}
+    if not found:
+        return None
+    return SweepSummary(Path(path), str(found.get("experiment")),
+                        json.loads(found.get("runs", "[]")),
+                        json.loads(found.get("recordings", "[]")))
 
 
 def _table(store, index: str | None, contents: str):
@@ -65,13 +118,32 @@ def read_metrics(store) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     steps = np.asarray(table.column("step").to_pylist(), dtype=np.int64) if table.num_rows else []
     series = {}
     for name in table.column_names:
-        if not name.startswith("/metrics/"):
-            continue
+        if not (name.startswith("/metrics/") and name.endswith(SCALARS)):
+            continue  # the series' names and colours are logged beside their values
         cells = table.column(name).to_pylist()
         keep = np.array([bool(c) for c in cells], dtype=bool)
         values = np.array([c[0] for c in cells if c], dtype=np.float64)
         metric = name[len("/metrics/"):].split(":")[0]
         series[metric] = (np.asarray(steps)[keep], values)
+    return series
+
+
+def read_timed_metrics(store) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Every ``/metrics/<name>`` series on simulated time: name -> (times (K,) float64
+    [s], values (K,) float64), sorted by time."""
+    table = _table(store, "step", "/metrics/**")
+    if table.num_rows == 0:
+        return {}
+    times = table.column("sim_time").cast("int64").to_numpy(zero_copy_only=False) * 1e-9
+    series = {}
+    for name in table.column_names:
+        if not (name.startswith("/metrics/") and name.endswith(SCALARS)):
+            continue  # the series' names and colours are logged beside their values
+        cells = table.column(name).to_pylist()
+        keep = np.array([bool(c) for c in cells], dtype=bool)
+        values = np.array([c[0] for c in cells if c], dtype=np.float64)
+        order = np.argsort(times[keep], kind="stable")
+        series[name[len("/metrics/"):].split(":")[0]] = (times[keep][order], values[order])
     return series
 
 
@@ -111,9 +183,13 @@ class RecordingSummary:
         return "\n".join(lines)
 
 
-def read_summary(path: str | Path) -> RecordingSummary:
-    """Summarise a recording: properties, frame count, last simulated time, final metrics."""
+def read_summary(path: str | Path) -> RecordingSummary | SweepSummary:
+    """Summarise a recording: properties, frame count, last simulated time, final metrics;
+    or, for a sweep's overlay, its runs."""
     store = open_store(path)
+    sweep = read_sweep(store, path)
+    if sweep is not None:
+        return sweep
     try:
         properties = read_properties(store)
         steps, times = read_frames(store)

@@ -55,9 +55,42 @@ from burnsim.shell.lattice import STRUCTURAL
 
 APPLICATION_ID = "burnsim"
 PROPERTIES = "burnsim"
+SWEEP_PROPERTIES = "burnsim_sweep"  # the properties of a sweep's overlay instead
 METRIC_BATCH = 64  # frames of metrics buffered before they are sent as columns
 STATE_COLOURS = {0: (236, 228, 205), 1: (255, 120, 0), 2: (40, 40, 40)}
 PARTICLE_BANDS = 16  # temperature bands the particles are drawn in
+
+
+#: Distinct line colours (Tableau 10): the k-th series of a plot takes the k-th.
+SERIES_COLOURS = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40),
+                  (148, 103, 189), (140, 86, 75), (227, 119, 194), (127, 127, 127),
+                  (188, 189, 34), (23, 190, 207))
+
+#: The metrics each plot of a run's layout shows, in the order of their colours.
+PLOTS = {
+    "fire": ("burnt_fraction", "burning_fraction", "ignited_fraction"),
+    "sheet": ("lift", "mean_height", "sheet_strain_p95", "strain_p95", "sheet_overstretched"),
+    "strain": tuple(f"{name}/{key}" for name in ("ours", "melek")
+                    for key in ("sheet_strain_max", "corner_strain_max", "sheet_overstretched")),
+}
+
+#: Legends sit top left, where the rising curves of a burn are not yet.
+LEGEND = rrb.PlotLegend(corner=rrb.Corner2D.LeftTop, visible=True)
+
+
+def series_colour(index: int) -> tuple[int, int, int]:
+    """The colour of the ``index``-th series of a plot."""
+    return SERIES_COLOURS[index % len(SERIES_COLOURS)]
+
+
+def metric_colours(names: list[str]) -> dict[str, tuple[int, int, int]]:
+    """A colour for every metric: in each plot its position there, so no two series of
+    a plot share one; a metric in no plot takes its place among those."""
+    colours = {name: series_colour(k) for shown in PLOTS.values()
+               for k, name in enumerate(shown)}
+    rest = [name for name in names if name not in colours]
+    colours.update({name: series_colour(k) for k, name in enumerate(rest)})
+    return {name: colours[name] for name in names}
 
 
 def sheets(model: Model) -> list[tuple[str, str]]:
@@ -73,15 +106,15 @@ def sheets(model: Model) -> list[tuple[str, str]]:
 
 def comparison_blueprint() -> rrb.Blueprint:
     """Side by side: the cells, the two sheets, and both models' strain in one plot."""
-    strain = [f"/metrics/{name}/{key}" for name in ("ours", "melek")
-              for key in ("sheet_strain_max", "corner_strain_max", "sheet_overstretched")]
+    strain = [f"/metrics/{name}" for name in PLOTS["strain"]]
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial2DView(name="cells", origin="/sheet/cells"),
             rrb.Spatial3DView(name="ours", origin="/ours", contents=["/ours/**", "/fire/**"]),
             rrb.Spatial3DView(name="melek", origin="/melek",
                               contents=["/melek/**", "/fire/**"]),
-            rrb.TimeSeriesView(name="strain", origin="/metrics", contents=strain),
+            rrb.TimeSeriesView(name="strain", origin="/metrics", contents=strain,
+                               plot_legend=LEGEND),
             column_shares=[1, 2, 2, 1],
         ),
         collapse_panels=False,
@@ -99,13 +132,9 @@ def blueprint() -> rrb.Blueprint:
             rrb.Spatial3DView(name="sheet", origin="/",
                               contents=["/sheet/mesh", "/lattice/**", "/fire/**"]),
             rrb.Vertical(
-                rrb.TimeSeriesView(name="fire", origin="/metrics", contents=[
-                    f"/metrics/{name}" for name in ("burnt_fraction", "burning_fraction",
-                                                    "ignited_fraction")]),
-                rrb.TimeSeriesView(name="sheet", origin="/metrics", contents=[
-                    f"/metrics/{name}" for name in ("lift", "mean_height",
-                                                    "sheet_strain_p95", "strain_p95",
-                                                    "sheet_overstretched")]),
+                *[rrb.TimeSeriesView(name=plot, origin="/metrics", plot_legend=LEGEND,
+                                     contents=[f"/metrics/{name}" for name in PLOTS[plot]])
+                  for plot in ("fire", "sheet")],
             ),
             column_shares=[1, 2, 1],
         ),
@@ -193,6 +222,7 @@ class RerunRecorder(Recorder):
         self._last_state: tuple[Model, State] | None = None
         self._ignition_logged_step: int | None = None
         self._metric_rows: list[tuple[int, float, dict[str, float]]] = []
+        self._metric_styled = False
 
     def open(self, run: RunInfo, model: Model) -> None:
         try:  # before Rerun sees the path, so an unwritable one is one clear error
@@ -338,6 +368,11 @@ class RerunRecorder(Recorder):
         rows, self._metric_rows = self._metric_rows, []
         if not rows:
             return
+        if not self._metric_styled:  # each metric's name and colour, once
+            for name, colour in metric_colours(list(rows[0][2])).items():
+                self.stream.log(f"/metrics/{name}", rr.SeriesLines(names=name, colors=colour),
+                                static=True)
+            self._metric_styled = True
         indexes = [rr.TimeColumn("step", sequence=[r[0] for r in rows]),
                    rr.TimeColumn("sim_time", duration=[r[1] for r in rows])]
         for name in rows[0][2]:
