@@ -152,7 +152,8 @@ def test_a_run_off_a_terminal_reports_its_progress_on_stderr():
                                    "--set", "sheet.cells=32"])
     assert out.exit_code == 0, out.output
     lines = out.stderr.splitlines()
-    assert lines[0].startswith("model built in ") and lines[0].endswith("; 20 steps")
+    assert lines[0] == "building the model: 32 x 32 cells"  # before the build, however long
+    assert lines[1].startswith("model built in ") and lines[1].endswith("; 20 steps")
     assert lines[-1].startswith("step 20/20 (100%)")
     wall = next(line for line in out.stdout.splitlines() if line.startswith("wall time"))
     total, built = float(wall.split()[2]), float(wall.split("built in ")[1].split()[0])

@@ -119,3 +119,39 @@ def test_same_seed_same_particles():
     assert np.array_equal(a.position, b.position) and np.array_equal(a.alive, b.alive)
     c = centred_plume(["seed=5"]).state.particles
     assert not np.array_equal(a.position, c.position)
+
+
+def plume_rise(name: str) -> tuple[float, float]:
+    """How high a scene's flame gas rises (95th percentile over a batch emitted at once
+    from a flat sheet, at the scene's dt, wind and gravity): while it glows (above
+    ``recording.glow_temperature``) and until it dies [m]."""
+    from burnsim.config.files import load_experiment
+    from burnsim.run.model import build_model
+
+    config = load_experiment(name)
+    model = build_model(config, np.random.default_rng(0))
+    rng = np.random.default_rng(1)
+    pool = Particles.empty(model.particles.capacity)
+    up = -model.gravity / np.linalg.norm(model.gravity)
+    emit(pool, model.particles, np.zeros((500, 3)), np.tile(up, (500, 1)), 0.002, 1.0, rng)
+    born, start = pool.alive.copy(), pool.position.copy()
+    glowing, living = np.zeros(len(born)), np.zeros(len(born))
+    while pool.alive.any():
+        rise = (pool.position - start) @ up
+        hot = pool.alive & (pool.temperature >= config.recording.glow_temperature)
+        glowing[hot] = np.maximum(glowing[hot], rise[hot])
+        living[pool.alive] = np.maximum(living[pool.alive], rise[pool.alive])
+        move(pool, model.particles, model.gravity, model.wind, config.dt)
+        cool(pool, model.particles, config.dt)
+    return float(np.percentile(glowing[born], 95)), float(np.percentile(living[born], 95))
+
+
+@pytest.mark.parametrize("name", ["paper", "cloth", "hard-paper", "silk", "curtain",
+                                  "melek-vs-ours"])
+def test_the_visible_flame_stands_a_few_centimetres_high(name):
+    """A flame over burning paper stands a few cm to about 15 cm (an everyday estimate):
+    the glowing part of the plume does, and the cooler gas that still heats the sheet
+    rises further, as its experiment file says."""
+    visible, plume = plume_rise(name)
+    assert 0.03 <= visible <= 0.15, visible
+    assert visible < plume <= 0.3, plume

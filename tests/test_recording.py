@@ -247,9 +247,11 @@ def test_mesh_loses_the_burnt_blocks(recorded):
 
 def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_path):
     """The whole reduced paper run, recorded at its default frame rate (every other step):
-    the particles are in its frames, and no cell goes from unburnt to burnt unseen."""
+    the particles are in its frames (all of them, with the smoke drawn), and no cell goes
+    from unburnt to burnt unseen."""
     path = tmp_path / "paper.rrd"
-    config = load_experiment("paper", ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8"])
+    config = load_experiment("paper", ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8",
+                                       "recording.smoke=true"])
     result = record(config, path)
     store = open_store(path)
     table = store.reader("step", contents="/fire/particles").to_arrow_table()
@@ -267,8 +269,8 @@ def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_
 
 def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):
     path = tmp_path / "fire.rrd"
-    result = record(small_config("spread-circle", cells=24, steps=60,
-                                 extra=["particles.emission_rate=50"]), path)
+    result = record(small_config("spread-circle", cells=24, steps=60, extra=[
+        "particles.emission_rate=50", "recording.smoke=true"]), path)  # every particle
     assert result.metrics["particle_count"][-1] > 0
     store = open_store(path)
     assert "/fire/particles" in read_entities(store)
@@ -276,6 +278,38 @@ def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):
     last = table.slice(table.num_rows - 1).to_pylist()[0]
     assert len(last["/fire/particles:Points3D:positions"]) == result.metrics[
         "particle_count"][-1]
+
+
+def test_flames_are_drawn_hot_to_cool_and_smoke_is_faint(tmp_path, small_config):
+    """The recorded flames: a glowing particle's colour runs from deep red at the glow
+    temperature to yellow-white at birth and it is drawn larger the hotter it is; the
+    gas below the glow temperature is small dark smoke, or not drawn at all."""
+    from burnsim.recording.rerun_recorder import particle_bands, particle_style
+
+    colours, radii = particle_style(0.003)
+    config = small_config("paper", cells=32, steps=45, extra=[
+        "lattice.nx=8", "lattice.ny=8", "recording.frame_rate=30", "recording.smoke=true"])
+    path = tmp_path / "flames.rrd"
+    result = record(config, path)
+    spec = result.model.particles
+    table = open_store(path).reader("step", contents="/fire/particles").to_arrow_table()
+    last = table.slice(table.num_rows - 1).to_pylist()[0]
+    bands = np.array(last["/fire/particles:Points3D:class_ids"])
+    drawn = np.array(last["/fire/particles:Points3D:radii"])
+    pool = result.state.particles
+    expected = particle_bands(pool.temperature[pool.alive], spec, config.recording)
+    np.testing.assert_array_equal(bands, expected)
+    np.testing.assert_allclose(drawn, radii[bands])
+    flame = np.array(colours[4:], float)  # the 4 smoke bands come first
+    assert (np.diff(flame[:, 1]) >= 0).all() and (np.diff(flame[:, 2]) >= 0).all()
+    assert tuple(flame[0]) == (140, 20, 0) and min(flame[-1]) >= 200  # red to yellow-white
+    assert (np.diff(radii[4:]) > 0).all() and radii[-1] == pytest.approx(0.006)
+    assert all(max(c) - min(c) < 10 for c in colours[:4])  # smoke: grey
+    assert (radii[:4] < radii[4]).all()  # and smaller than any flame
+    hidden = small_config("paper", cells=32, steps=45, extra=[
+        "lattice.nx=8", "lattice.ny=8", "recording.smoke=false"])
+    assert (particle_bands(pool.temperature[pool.alive], spec, hidden.recording)
+            >= 0).sum() == (pool.temperature[pool.alive] >= 798.0).sum()
 
 
 def test_mesh_and_grid_lines_hold_only_what_is_left(tmp_path, small_config):

@@ -56,3 +56,15 @@ def test_a_run_this_machine_cannot_hold_is_refused_by_run_and_validate(tmp_path,
         assert "Traceback" not in done.output
     monkeypatch.setattr(resources, "available_bytes", lambda: 64.0 * 2**30)
     assert CliRunner().invoke(app, ["validate", str(config)]).exit_code == 0
+
+
+@pytest.mark.parametrize("name", ["spread-circle", "spread-lines", "paper", "curtain",
+                                  "melek-vs-ours"])
+def test_the_history_estimate_bounds_the_metrics_a_run_records(name):
+    from burnsim.run.simulate import simulate
+
+    small = ["sheet.cells=32"] + ([] if name.startswith("spread") else
+                                  ["lattice.nx=8", "lattice.ny=8"])
+    config = load_experiment(name, small, steps=2)
+    recorded = len(simulate(config).metrics)
+    assert recorded <= resources.metrics_bound(config) <= recorded + 4

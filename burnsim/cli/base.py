@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -38,3 +39,26 @@ def fail(message: str) -> typer.Exit:
     """Print ``message`` to stderr; the caller raises the returned Exit (status 2)."""
     typer.echo(f"error: {message}", err=True)
     return typer.Exit(EXIT_USER_ERROR)
+
+
+def unwritable(path: Path) -> str | None:
+    """Why a file cannot be written at ``path`` (a folder, a missing or read-only folder),
+    or None: checked before work whose result goes there."""
+    if path.is_dir():
+        return "is a folder; give a file's path"
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        return f"its folder {folder} does not exist"
+    if not os.access(folder, os.W_OK):
+        return f"its folder {folder} is not writable"
+    return None
+
+
+def progress_bar(total: int, unit: str = "step"):
+    """A progress bar on a terminal (rich, transient) and the callback that advances it."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    bar = Progress(TextColumn(unit + " {task.completed}/{task.total}"), BarColumn(),
+                   TimeRemainingColumn(), transient=True)
+    task = bar.add_task("run", total=total)
+    return bar, lambda k, _total: bar.update(task, completed=k)

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from burnsim.cli.base import fail, rerun_logs
+from burnsim.cli.base import fail, rerun_logs, unwritable
 
 bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",
                         rich_markup_mode=None, invoke_without_command=True)
@@ -48,6 +48,10 @@ def bench_suite(
             import matplotlib  # noqa: F401
         except ImportError:
             raise fail("--plot needs matplotlib: pip install \"burnsim[plot]\"") from None
+    for option, path in (("--json", json_path), ("--plot", plot_path)):
+        problem = unwritable(path) if path is not None else None
+        if problem:  # before the suite runs, not after its minutes
+            raise fail(f"{option} {path}: {problem}")
     (sizes, dense_up_to, scene_steps, scaling, scaling_steps, counts, sets, rates,
      reference_rate) = SUITES["quick" if quick else "full"]
     report: dict = {"suite": "quick" if quick else "full"}
@@ -188,9 +192,10 @@ def bench_integrators(
     typer.echo(bench.format_table(["set", "springs"] + [name for name, _, _ in schemes], rows))
 
 
-@bench_app.command("particles")
+@bench_app.command("particles", short_help="ms per particle step with eq. (2), exact and "
+                   "binned, and the binned error")
 def bench_particles() -> None:
-    """ms per particle step with eq. (2) onto a 17x17x2 lattice, exact and binned."""
+    """ms per particle step with eq. (2) onto a 17x17x2 lattice: exact and binned."""
     from burnsim import bench
 
     rows = []

@@ -25,6 +25,9 @@ from burnsim.config.schema import (
 
 #: Most cells the front may cross in one step before the in-step relaxation gets costly.
 MAX_CELLS_PER_STEP = 8.0
+#: Most steps a run may take, given as ``steps`` or as ``duration / dt``: the run loop's
+#: per-step bookkeeping (the metric history, the frame schedule) grows with it.
+MAX_STEPS = 10_000_000
 
 
 def stable_step_bound(config: Experiment) -> float:
@@ -61,7 +64,8 @@ class Experiment(Strict):
         description="simulated time [s], range (0, 86400]; give this or steps",
     )
     steps: int | None = Field(
-        None, ge=1, le=10_000_000, description="number of steps [1]; give this or duration",
+        None, ge=1, le=MAX_STEPS, description="number of steps [1], at most 10,000,000; give "
+        "this or duration",
     )
     dt: float = Field(1.0 / 30.0, gt=0.0, le=1.0, description="time step [s], range (0, 1]")
     sheet: Sheet
@@ -77,6 +81,15 @@ class Experiment(Strict):
     def _consistent(self) -> Experiment:
         if (self.duration is None) == (self.steps is None):
             raise ValueError("give exactly one of duration [s] or steps")
+        if self.duration is not None and self.dt > self.duration * (1 + 1e-9):
+            raise ValueError(
+                f"dt = {self.dt} s is longer than duration = {self.duration} s: a run takes "
+                f"whole steps, so it would simulate {self.dt} s; give dt <= duration")
+        if self.total_steps > MAX_STEPS:
+            raise ValueError(
+                f"duration / dt = {self.duration} s / {self.dt} s = {self.total_steps:.3g} "
+                f"steps, more than the {MAX_STEPS:,} a run may take; use a larger dt or a "
+                "shorter duration")
         side = self.sheet.side
         for kind, items in (("points", self.ignition.points), ("lines", self.ignition.lines)):
             for k, item in enumerate(items):
@@ -97,6 +110,36 @@ class Experiment(Strict):
         if self.lattice is not None:
             self._check_lattice(self.lattice)
         return self
+
+    def _ignitions(self) -> list[tuple[str, float]]:
+        """Every ignition source as (dotted field, start time [s])."""
+        return [(f"ignition.{kind}.{k}", item.time)
+                for kind in ("points", "lines", "masks")
+                for k, item in enumerate(getattr(self.ignition, kind))]
+
+    @property
+    def end_time(self) -> float:
+        """Simulated time at the end of the run [s]: ``total_steps * dt``."""
+        return self.total_steps * self.dt
+
+    @property
+    def notes(self) -> list[str]:
+        """What a run of this config does that its file may not make plain (printed by
+        ``run`` and ``validate``, never an error): a duration rounded up to whole steps,
+        an ignition that starts after the end, or a run in which nothing burns."""
+        found = []
+        if self.duration is not None and self.end_time > self.duration * (1 + 1e-9):
+            found.append(f"duration = {self.duration:.6g} s is not a whole number of steps of "
+                         f"dt = {self.dt:.6g} s: the run takes {self.total_steps} steps, "
+                         f"{self.end_time:.6g} s")
+        late = [(field, start) for field, start in self._ignitions() if start > self.end_time]
+        if late and len(late) == len(self._ignitions()):
+            found.append(f"every ignition starts after the run ends at {self.end_time:.6g} "
+                         "s: nothing burns (as in a controlled case without fire)")
+        else:
+            found += [f"{field}.time = {start:.6g} s is after the run ends at "
+                      f"{self.end_time:.6g} s: it burns nothing" for field, start in late]
+        return found
 
     def _check_lattice(self, lattice: Lattice) -> None:
         cells = self.sheet.cells

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import tomli_w
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from burnsim.config.experiment import Experiment
 from burnsim.errors import BurnsimError
@@ -56,18 +56,23 @@ class ConfigError(BurnsimError):
 
 
 def resolve_path(name_or_path: str | os.PathLike) -> Path:
-    """The file of a named experiment, or the path itself when it is a file."""
+    """The file of a named experiment, or the path itself when it names a file.
+
+    A bare name (no folder, no ``.toml``) is a named experiment first, so a file or folder
+    of that name in the working directory never shadows it (``./name`` reads the file)."""
     text = str(name_or_path)
     path = Path(text)
+    as_path = path.suffix == ".toml" or os.sep in text or "/" in text
+    if not as_path:
+        candidate = experiments_dir() / f"{text}.toml"
+        if candidate.is_file():
+            return candidate
     if path.is_dir():
         raise ConfigError(text, ["is a directory; give an experiment's TOML file or name"])
-    if path.suffix == ".toml" or os.sep in text or path.is_file():
-        if not path.is_file():
-            raise ConfigError(text, ["no such file"])
+    if path.is_file():
         return path
-    candidate = experiments_dir() / f"{text}.toml"
-    if candidate.is_file():
-        return candidate
+    if as_path:
+        raise ConfigError(text, ["no such file"])
     known = ", ".join(experiment_names()) or "(none found)"
     raise ConfigError(text, [f"unknown experiment; known experiments: {known}"])
 
@@ -216,7 +221,7 @@ def check_inputs(config: Experiment, source: str) -> None:
     problems = []
     memory = memory_problem(config)
     if memory is not None:
-        problems.append(f"sheet.cells: {memory}")
+        problems.append(f"{memory[0]}: {memory[1]}")
     for k, mask in enumerate(config.ignition.masks):
         try:
             load_mask(mask.path, cells, cells, mask.threshold)
@@ -237,8 +242,31 @@ def _resolve_mask_paths(raw: dict[str, Any], folder: Path) -> None:
 
 
 def to_toml(config: Experiment) -> str:
-    """The fully resolved config as TOML (every default written out)."""
-    return tomli_w.dumps(config.model_dump(mode="json", exclude_none=True))
+    """The fully resolved config as TOML (every default written out); the fields left
+    unset (TOML has no null) follow as comments, each with what unset means."""
+    text = tomli_w.dumps(config.model_dump(mode="json", exclude_none=True))
+    unset = unset_fields(config)
+    if unset:
+        text += "\n# Unset (no value), and what that means:\n" + "".join(
+            f"#   {path}: {meaning}\n" for path, meaning in unset)
+    return text
+
+
+def unset_fields(model: BaseModel, prefix: str = "") -> list[tuple[str, str]]:
+    """(dotted path, description) of every field of ``model`` whose value is None,
+    sections and list items included."""
+    found = []
+    for name, info in type(model).model_fields.items():
+        value, path = getattr(model, name), f"{prefix}{name}"
+        if value is None:
+            found.append((path, info.description or "unset"))
+        elif isinstance(value, BaseModel):
+            found += unset_fields(value, f"{path}.")
+        elif isinstance(value, list):
+            for k, item in enumerate(value):
+                if isinstance(item, BaseModel):
+                    found += unset_fields(item, f"{path}.{k}.")
+    return found
 
 
 def config_json(config: Experiment) -> str:

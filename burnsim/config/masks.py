@@ -16,26 +16,17 @@ from burnsim.errors import BurnsimError
 def load_mask(path: str | Path, rows: int, cols: int, threshold: float) -> np.ndarray:
     """Read an image (or ``.npy`` array) as an ``(rows, cols)`` bool mask.
 
-    Grey levels are scaled to [0, 1] and compared with ``threshold``; the image
-    is resampled to the grid by nearest neighbour, its top row mapping to the
-    sheet's far edge (largest y), so it looks like the sheet seen from above.
+    Grey levels are scaled to [0, 1] and compared with ``threshold``; where the image has
+    an alpha channel, a pixel's grey level is weighed by its opacity, so a transparent
+    pixel is black (not in the mask). The image is resampled to the grid by nearest
+    neighbour, its top row mapping to the sheet's far edge (largest y), so it looks like
+    the sheet seen from above. An image of more pixels than Pillow decodes without a
+    warning (``PIL.Image.MAX_IMAGE_PIXELS``, its guard against decompression bombs) is
+    refused before it is decoded: a mask needs no more pixels than the sheet has cells.
     """
     path = Path(path)
     try:
-        if path.suffix == ".npy":
-            grey = np.asarray(np.load(path), dtype=float)
-            if grey.ndim != 2:
-                raise BurnsimError(f"mask {path}: expected a 2D array, got shape {grey.shape}")
-            top = max(float(grey.max()), 1e-12) if grey.dtype != bool else 1.0
-            grey = grey / top
-        else:
-            from PIL import Image, UnidentifiedImageError
-
-            try:
-                with Image.open(path) as image:
-                    grey = np.asarray(image.convert("L"), dtype=float) / 255.0
-            except UnidentifiedImageError:
-                raise BurnsimError(f"mask {path}: not an image file") from None
+        grey = _read_npy(path) if path.suffix == ".npy" else _read_image(path)
     except OSError as exc:
         raise BurnsimError(f"mask {path}: cannot read ({exc.strerror or exc})") from None
     except ValueError as exc:
@@ -47,3 +38,48 @@ def load_mask(path: str | Path, rows: int, cols: int, threshold: float) -> np.nd
     if not mask.any():
         raise BurnsimError(f"mask {path}: no pixel above threshold {threshold}")
     return mask
+
+
+def _read_npy(path: Path) -> np.ndarray:
+    """A 2D array's values scaled to [0, 1] by its maximum (a bool array as it is)."""
+    grey = np.asarray(np.load(path, allow_pickle=False), dtype=float)
+    if grey.ndim != 2 or grey.size == 0:
+        raise BurnsimError(f"mask {path}: expected a non-empty 2D array, got shape "
+                           f"{grey.shape}")
+    if not np.isfinite(grey).all():
+        raise BurnsimError(f"mask {path}: holds NaN or infinite values")
+    top = max(float(grey.max()), 1e-12)
+    return grey / top
+
+
+def _read_image(path: Path) -> np.ndarray:
+    """An image's grey levels in [0, 1], weighed by its opacity where it has alpha."""
+    import warnings
+
+    from PIL import Image, UnidentifiedImageError
+
+    limit = Image.MAX_IMAGE_PIXELS
+
+    def too_large(pixels: str) -> BurnsimError:
+        return BurnsimError(f"mask {path}: {pixels} pixels, more than the {limit:,} burnsim "
+                            "reads; scale it down (the sheet has sheet.cells x sheet.cells "
+                            "cells)")
+
+    try:
+        with warnings.catch_warnings():  # Pillow warns of an image past its limit: refused
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            image = Image.open(path)
+    except UnidentifiedImageError:
+        raise BurnsimError(f"mask {path}: not an image file") from None
+    except Image.DecompressionBombError:  # past twice the limit, Pillow refuses to open
+        raise too_large(f"over {2 * limit:,}") from None
+    with image:
+        width, height = image.size
+        if limit is not None and width * height > limit:
+            raise too_large(f"{width} x {height}")
+        has_alpha = image.mode in ("RGBA", "LA", "PA") or "transparency" in image.info
+        if not has_alpha:
+            return np.asarray(image.convert("L"), dtype=float) / 255.0
+        rgba = image.convert("RGBA")
+        grey = np.asarray(rgba.convert("L"), dtype=float) / 255.0
+        return grey * np.asarray(rgba.getchannel("A"), dtype=float) / 255.0

@@ -14,7 +14,11 @@ checks it within 20% on a few sizes):
   symmetric minimum-degree ordering the factor grows about as the lattice), the
   other schemes' springs and buffers as ``OTHER_BYTES_PER_VERTEX V``;
 - fire particles: ``PARTICLE_BYTES`` for every slot of the pool (an upper
-  bound: a pool is written, and so resident, only as it fills).
+  bound: a pool is written, and so resident, only as it fills);
+- the metric history, every metric after each step: ``HISTORY_BYTES_PER_VALUE`` per
+  metric and step (a float64, up to twice over while its arrays grow by doubling), for
+  at most ``METRICS_FLAT``, ``METRICS_LATTICE`` or ``METRICS_COMPARISON`` metrics (the
+  suite checks these bounds against what each experiment records).
 """
 
 from __future__ import annotations
@@ -30,6 +34,22 @@ IMPLICIT_BYTES_578 = 10.3 * 2**20
 IMPLICIT_GROWTH = 1.03
 OTHER_BYTES_PER_VERTEX = 6_500
 PARTICLE_BYTES = 80
+HISTORY_BYTES_PER_VALUE = 16
+METRICS_FLAT = 6
+METRICS_LATTICE = 24
+METRICS_COMPARISON = 36
+
+
+def metrics_bound(config: Experiment) -> int:
+    """Most metrics a run of ``config`` records (an upper bound)."""
+    if config.lattice is None:
+        return METRICS_FLAT
+    return METRICS_COMPARISON if config.lattice.model == "both" else METRICS_LATTICE
+
+
+def history_bytes(config: Experiment) -> float:
+    """Memory of the metric history at its largest [bytes]."""
+    return HISTORY_BYTES_PER_VALUE * (config.total_steps + 1) * (metrics_bound(config) + 1)
 
 
 def estimated_peak_bytes(config: Experiment) -> float:
@@ -48,7 +68,7 @@ def estimated_peak_bytes(config: Experiment) -> float:
             total += OTHER_BYTES_PER_VERTEX * vertices
     if config.particles is not None:
         total += PARTICLE_BYTES * config.particles.capacity
-    return total
+    return total + history_bytes(config)
 
 
 def available_bytes() -> float | None:
@@ -63,16 +83,22 @@ def available_bytes() -> float | None:
     return None
 
 
-def memory_problem(config: Experiment) -> str | None:
+def memory_problem(config: Experiment) -> tuple[str, str] | None:
     """Why this machine cannot run ``config`` (its estimated peak memory does not fit in
-    what is available), or None."""
+    what is available) as (the field to change, the reason), or None."""
     needed, free = estimated_peak_bytes(config), available_bytes()
     if free is None or needed <= free:
         return None
+    if history_bytes(config) > needed / 2:
+        field = "steps" if config.steps is not None else "duration"
+        return field, (f"{config.total_steps:,} steps keep a metric history of about "
+                f"{history_bytes(config) / 2**30:.1f} GiB, more than the "
+                f"{free / 2**30:.1f} GiB this machine has available; use a larger dt or a "
+                "shorter duration")
     lattice = config.lattice
     size = f"sheet.cells = {config.sheet.cells}" + (
         f" with a {lattice.nx} x {lattice.ny} lattice ({config.integrator.scheme})"
         if lattice is not None else "")
-    return (f"{size} needs about {needed / 2**30:.1f} GiB of memory, more than the "
+    return "sheet.cells", (f"{size} needs about {needed / 2**30:.1f} GiB of memory, more than the "
             f"{free / 2**30:.1f} GiB this machine has available; use fewer cells or a "
             "coarser lattice")

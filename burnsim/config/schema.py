@@ -343,3 +343,14 @@ class Recording(Strict):
                     "logged every frame)",
     )
     metrics: bool = Field(True, description="log the scalar metrics")
+    glow_temperature: float = Field(
+        798.0, gt=0.0, le=1e5,
+        description="[K] fire particles hotter than this are drawn as flame, on a ramp from "
+                    "deep red here to yellow-white at birth, larger the hotter: 798 K is the "
+                    "Draper point, where a hot body starts to glow visibly, so what is drawn "
+                    "as flame is the gas that glows; cooler particles still heat the sheet "
+                    "(eq. 2)")
+    smoke: bool = Field(
+        False, description="also draw the particles cooler than glow_temperature, as small "
+                           "light grey smoke (they rise above the flame and still heat the "
+                           "sheet); false: only the glowing flame is drawn")

@@ -15,8 +15,9 @@ Entities (stable; the README documents them):
   that is left (springs with at least half their stiffness, and the vertices
   they hold).
 - ``/fire/particles`` — live fire particles, every frame, when the scene has
-  particles: positions and a temperature band (class id; its colour, from deep
-  red to yellow-white, and the radius are static).
+  particles: positions, a temperature band (class id; its colour, static, from deep
+  red at ``recording.glow_temperature`` to yellow-white at birth, light grey smoke
+  below it when ``recording.smoke``) and the band's radius (larger the hotter).
 - ``/metrics/<name>`` — every scalar metric, every frame.
 
 A comparison run (``lattice.model = both``) records each sheet under its
@@ -58,7 +59,15 @@ PROPERTIES = "burnsim"
 SWEEP_PROPERTIES = "burnsim_sweep"  # the properties of a sweep's overlay instead
 METRIC_BATCH = 64  # frames of metrics buffered before they are sent as columns
 STATE_COLOURS = {0: (236, 228, 205), 1: (255, 120, 0), 2: (40, 40, 40)}
-PARTICLE_BANDS = 16  # temperature bands the particles are drawn in
+FLAME_BANDS = 12  # temperature bands of the glowing particles, from glow to birth
+SMOKE_BANDS = 4  # bands of the cooler ones, from death to glow
+#: The flame's colour ramp, glow temperature to birth: deep red, red, orange, yellow,
+#: yellow-white (the colours of a black body from about 800 K to 1400 K, brightened for
+#: the screen), at these shares of the way from the glow temperature to the birth one.
+FLAME_RAMP = np.array([[140, 20, 0], [225, 60, 0], [255, 140, 10], [255, 215, 70],
+                       [255, 250, 215]], dtype=float)
+FLAME_STOPS = np.array([0.0, 0.2, 0.42, 0.65, 0.9])
+SMOKE_COLOURS = ((120, 120, 120), (165, 162, 158))  # the coolest smoke to the smoke at glow
 
 
 #: Distinct line colours (Tableau 10): the k-th series of a plot takes the k-th.
@@ -91,6 +100,33 @@ def metric_colours(names: list[str]) -> dict[str, tuple[int, int, int]]:
     rest = [name for name in names if name not in colours]
     colours.update({name: series_colour(k) for k, name in enumerate(rest)})
     return {name: colours[name] for name in names}
+
+
+def particle_bands(temperature: np.ndarray, spec, options) -> np.ndarray:
+    """The drawn band of each particle of ``temperature`` (K,) [K]: ``SMOKE_BANDS`` up
+    to ``SMOKE_BANDS + FLAME_BANDS - 1`` for the glowing ones (hotter, higher),
+    ``0 .. SMOKE_BANDS - 1`` for smoke, -1 where smoke is not drawn. int64 (K,)."""
+    glow = options.glow_temperature
+    flame = np.clip((temperature - glow) / max(spec.temperature - glow, 1e-9), 0.0, 1.0)
+    smoke = np.clip((temperature - spec.death_temperature)
+                    / max(glow - spec.death_temperature, 1e-9), 0.0, 1.0)
+    band = np.where(temperature >= glow,
+                    SMOKE_BANDS + np.rint(flame * (FLAME_BANDS - 1)).astype(np.int64),
+                    np.rint(smoke * (SMOKE_BANDS - 1)).astype(np.int64))
+    return band if options.smoke else np.where(temperature >= glow, band, -1)
+
+
+def particle_style(radius: float) -> tuple[list[tuple[int, int, int]], np.ndarray]:
+    """Each band's colour and drawn radius [m] (float32): light grey smoke at a third of
+    ``radius``, the flame from half ``radius`` at the glow temperature to twice it at
+    birth."""
+    heat = np.linspace(0.0, 1.0, FLAME_BANDS)
+    flame = np.stack([np.interp(heat, FLAME_STOPS, FLAME_RAMP[:, c]) for c in range(3)],
+                     axis=-1)
+    smoke = np.linspace(*np.array(SMOKE_COLOURS, dtype=float), SMOKE_BANDS)
+    colours = [tuple(int(round(c)) for c in colour) for colour in np.vstack([smoke, flame])]
+    radii = np.concatenate([np.full(SMOKE_BANDS, 1 / 3), 0.5 + 1.5 * heat]) * radius
+    return colours, radii.astype(np.float32)
 
 
 def sheets(model: Model) -> list[tuple[str, str]]:
@@ -223,13 +259,21 @@ class RerunRecorder(Recorder):
         self._ignition_logged_step: int | None = None
         self._metric_rows: list[tuple[int, float, dict[str, float]]] = []
         self._metric_styled = False
+        self._band_radii = np.zeros(0, np.float32)
 
-    def open(self, run: RunInfo, model: Model) -> None:
-        try:  # before Rerun sees the path, so an unwritable one is one clear error
+    def check_writable(self) -> None:
+        """A BurnsimError now if the recording cannot be written where it goes (before
+        Rerun sees the path, so an unwritable one is one clear error, and a run can refuse
+        it before it builds anything)."""
+        try:
             self.partial.touch()
+            self.partial.unlink()
         except OSError as exc:
             raise BurnsimError(f"cannot write recording {self.path}: "
                                f"{exc.strerror or exc}") from None
+
+    def open(self, run: RunInfo, model: Model) -> None:
+        self.check_writable()
         # Chunks are cut every 256 logged rows, never by the clock or by size: their
         # boundaries follow the data, so the same run gives recordings that compare equal.
         batching = rr.ChunkBatcherConfig(flush_num_rows=256, flush_num_bytes=2**40,
@@ -340,28 +384,26 @@ class RerunRecorder(Recorder):
             strips=line_strips(x[self._strip_points], np.flatnonzero(cut) + 1)))
 
     def _log_particles(self, model: Model, state: State) -> None:
-        """Live particles: positions and a temperature band each (2 bytes; the band's
-        colour, deep red at ambient to yellow-white at birth, is in the static
-        annotation context), so the flames cost a third less than with a colour and a
-        radius per particle."""
-        pool, spec = state.particles, model.particles
-        live = pool.alive
-        heat = np.clip((pool.temperature[live] - spec.ambient)
-                       / max(spec.temperature - spec.ambient, 1e-9), 0.0, 1.0)
+        """Live particles: positions, a temperature band each (2 bytes; the band's colour,
+        in the static annotation context, runs from faint grey smoke below the glow
+        temperature through deep red to yellow-white at birth) and the band's radius, so
+        the flame shrinks and reddens as it cools."""
+        pool = state.particles
+        band = particle_bands(pool.temperature[pool.alive], model.particles, self.options)
+        shown = band >= 0
         self.stream.log("/fire/particles", rr.Points3D.from_fields(
-            positions=pool.position[live].astype(np.float32),
-            class_ids=np.rint(heat * (PARTICLE_BANDS - 1)).astype(np.uint16)))
+            positions=pool.position[pool.alive][shown].astype(np.float32),
+            class_ids=band[shown].astype(np.uint16),
+            radii=self._band_radii[band[shown]]))
 
     def _log_particle_style(self, model: Model) -> None:
-        """What every frame's particles share: the colour of each temperature band and
-        the drawn radius."""
-        bands = np.linspace(0.0, 1.0, PARTICLE_BANDS)[:, None]
-        colours = (np.array([120, 10, 0]) + bands * np.array([135, 225, 160])).astype(np.uint8)
+        """What every frame's particles share: each temperature band's colour, and the
+        radius [m] drawn for it."""
+        colours, self._band_radii = particle_style(model.particles.radius)
         self.stream.log("/fire/particles", rr.AnnotationContext(
-            [rr.AnnotationInfo(id=k, label=f"band {k}", color=tuple(int(c) for c in colour))
+            [rr.AnnotationInfo(id=k, label=("smoke" if k < SMOKE_BANDS else "flame")
+                               + f" {k}", color=colour)
              for k, colour in enumerate(colours)]), static=True)
-        self.stream.log("/fire/particles", rr.Points3D.from_fields(
-            radii=np.float32(0.75 * model.particles.radius)), static=True)
 
     def _send_metrics(self) -> None:
         """Send the buffered metric rows as columns (much faster than one log per value)."""

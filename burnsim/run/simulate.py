@@ -63,6 +63,36 @@ def frame_schedule(dt: float, steps: int, frame_rate: float) -> np.ndarray:
     return np.unique(np.concatenate([[0], chosen, [steps]])).astype(np.int64)
 
 
+class History:
+    """Every metric's value after each step, kept as the run goes: in arrays grown by
+    doubling, so a long run's history is never allocated whole before its first step
+    (and a run stopped early holds only what it ran)."""
+
+    def __init__(self, expected: int):
+        self.capacity = min(expected, 1024)
+        self.count = 0
+        self.columns: dict[str, np.ndarray] = {}
+
+    def append(self, values: dict[str, float]) -> None:
+        """Add the values after one more step (a metric first seen now is NaN before)."""
+        if self.count == self.capacity:
+            self.capacity *= 2
+            for name, column in self.columns.items():
+                grown = np.full(self.capacity, np.nan)
+                grown[:self.count] = column[:self.count]
+                self.columns[name] = grown
+        for name, value in values.items():
+            column = self.columns.get(name)
+            if column is None:
+                column = self.columns[name] = np.full(self.capacity, np.nan)
+            column[self.count] = value
+        self.count += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """name -> (count,) float64, one value after each step so far."""
+        return {name: column[:self.count] for name, column in self.columns.items()}
+
+
 def run_info(config: Experiment) -> RunInfo:
     """The identity of a run of ``config``."""
     return RunInfo(config.name, config_json(config), config_hash(config), config.seed,
@@ -71,7 +101,8 @@ def run_info(config: Experiment) -> RunInfo:
 
 def simulate(config: Experiment, *, recorder: Recorder | None = None,
              steps: int | None = None,
-             progress: Callable[[int, int], None] | None = None) -> Result:
+             progress: Callable[[int, int], None] | None = None,
+             on_built: Callable[[float], None] | None = None) -> Result:
     """Run ``config`` and return its final state and metric history.
 
     Args:
@@ -80,6 +111,8 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         steps: run this many steps instead of the config's.
         progress: called as ``progress(step, total)`` once the model is built
             (step 0) and after every step.
+        on_built: called with the seconds the model and first state took to build
+            (:attr:`Result.build_time`) as soon as they are built.
 
     The recorder is closed however the run ends (a non-finite state raises
     :class:`~burnsim.errors.NonFiniteStateError`, Ctrl-C raises
@@ -92,7 +125,9 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
     total = model.steps if steps is None else steps
     state = initial_state(model, rng)
     build_time = time.perf_counter() - building
-    history: dict[str, np.ndarray] = {}
+    if on_built is not None:
+        on_built(build_time)
+    history = History(total + 1)
     schedule = set(frame_schedule(model.dt, total, model.frame_rate).tolist())
     frames: list[int] = []
     started = time.perf_counter()
@@ -110,7 +145,7 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
                     if not math.isfinite(value):
                         raise NonFiniteStateError(f"metric {name}", state.step, state.time,
                                                   "in the metrics of the whole sheet")
-                    history.setdefault(name, np.full(total + 1, np.nan))[k] = value
+                history.append(values)
                 if k in schedule:
                     recorder.frame(model, state, values)
                     frames.append(k)
@@ -120,4 +155,4 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         recorder.close()
     wall = time.perf_counter() - started
     times = np.arange(total + 1) * model.dt
-    return Result(config, model, state, times, history, frames, wall, build_time)
+    return Result(config, model, state, times, history.arrays(), frames, wall, build_time)
