@@ -215,6 +215,34 @@ def test_two_runs_into_one_file_leave_a_whole_recording(tmp_path):
     assert not list(tmp_path.glob("*.partial.rrd"))
 
 
+def test_an_interruption_while_the_file_closes_still_leaves_it_whole(tmp_path,
+                                                                      small_config):
+    """Ctrl-C or SIGTERM just as a run ends, in the recording's closing flush: the close
+    is finished before the interruption goes on, so the file is in place and reads."""
+    config = small_config("spread-circle", cells=16, steps=20)
+    path = tmp_path / "closing.rrd"
+    recorder = RerunRecorder(path, config)
+    real_open = recorder.open
+
+    def open_then_trap(run, model):
+        real_open(run, model)
+        flush, calls = recorder.stream.flush, []
+
+        def interrupted_once(*args, **kwargs):
+            if not calls:
+                calls.append(1)
+                raise KeyboardInterrupt
+            return flush(*args, **kwargs)
+
+        recorder.stream.flush = interrupted_once
+
+    recorder.open = open_then_trap
+    with pytest.raises(KeyboardInterrupt):
+        simulate(config, recorder=recorder)
+    assert recorder.written and read_summary(path).frames > 1
+    assert not list(tmp_path.glob(".*.partial.rrd"))
+
+
 def test_a_run_that_fails_before_writing_leaves_the_old_file(tmp_path):
     out = tmp_path / "kept.rrd"
     out.write_bytes(b"an older file")

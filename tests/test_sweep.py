@@ -252,7 +252,8 @@ def test_bad_sweep_options_are_one_line(tmp_path, args, message):
 def test_a_scheduler_address_dask_cannot_read_is_one_line(tmp_path):
     pytest.importorskip("distributed")
     done = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=16",
-                                    "--out", str(tmp_path), "--scheduler",
+                                    "--out", str(tmp_path / "x"), "--scheduler",
                                     "http://localhost"])
     assert done.exit_code == 2 and "--scheduler http://localhost: cannot connect" in (
         done.stderr), done.output
+    assert not (tmp_path / "x").exists()

@@ -63,6 +63,7 @@ def sweep(
         raise fail(f"--out {out}: holds an earlier sweep ({', '.join(earlier[:3])}"
                    f"{', ...' if len(earlier) > 3 else ''}); pass --force to replace it, or "
                    "give another --out")
+    created = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
         for name in earlier:
@@ -91,7 +92,9 @@ def sweep(
         execute(variants, on_row, workers, scheduler)
     except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM as Terminated
         stopped = exc
-    except BurnsimError as exc:
+    except BurnsimError as exc:  # nothing ran (no scheduler, say): leave no empty folder
+        if created and not rows and not any(out.iterdir()):
+            out.rmdir()
         raise fail(str(exc)) from None
     finally:
         signal.signal(signal.SIGTERM, previous)

@@ -430,6 +430,16 @@ class RerunRecorder(Recorder):
         self._ignition_logged_step = state.step
 
     def close(self) -> None:
+        """Finish the file and rename it into place. Ctrl-C or SIGTERM arriving while it
+        closes (a run stopped just as it ends) does not leave it half-written: the close
+        is finished, then the interruption goes on."""
+        try:
+            self._finish()
+        except KeyboardInterrupt:
+            self._finish()
+            raise
+
+    def _finish(self) -> None:
         if self.stream is None:
             return
         self._send_metrics()
