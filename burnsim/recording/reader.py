@@ -114,27 +114,25 @@ def read_properties(store) -> dict[str, Any]:
 
 def read_metrics(store) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Every ``/metrics/<name>`` series: name -> (steps (K,) int64, values (K,) float64)."""
-    table = _table(store, "step", "/metrics/**")
-    steps = np.asarray(table.column("step").to_pylist(), dtype=np.int64) if table.num_rows else []
-    series = {}
-    for name in table.column_names:
-        if not (name.startswith("/metrics/") and name.endswith(SCALARS)):
-            continue  # the series' names and colours are logged beside their values
-        cells = table.column(name).to_pylist()
-        keep = np.array([bool(c) for c in cells], dtype=bool)
-        values = np.array([c[0] for c in cells if c], dtype=np.float64)
-        metric = name[len("/metrics/"):].split(":")[0]
-        series[metric] = (np.asarray(steps)[keep], values)
-    return series
+    return _metric_series(store, "step")
 
 
 def read_timed_metrics(store) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Every ``/metrics/<name>`` series on simulated time: name -> (times (K,) float64
-    [s], values (K,) float64), sorted by time."""
+    [s], values (K,) float64)."""
+    return _metric_series(store, "sim_time")
+
+
+def _metric_series(store, index: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The metric series against ``index``: ``step`` (int64) or ``sim_time`` [s], in the
+    order of the steps."""
     table = _table(store, "step", "/metrics/**")
     if table.num_rows == 0:
         return {}
-    times = table.column("sim_time").cast("int64").to_numpy(zero_copy_only=False) * 1e-9
+    if index == "step":
+        at = np.asarray(table.column("step").to_pylist(), dtype=np.int64)
+    else:
+        at = table.column("sim_time").cast("int64").to_numpy(zero_copy_only=False) * 1e-9
     series = {}
     for name in table.column_names:
         if not (name.startswith("/metrics/") and name.endswith(SCALARS)):
@@ -142,8 +140,7 @@ def read_timed_metrics(store) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         cells = table.column(name).to_pylist()
         keep = np.array([bool(c) for c in cells], dtype=bool)
         values = np.array([c[0] for c in cells if c], dtype=np.float64)
-        order = np.argsort(times[keep], kind="stable")
-        series[name[len("/metrics/"):].split(":")[0]] = (times[keep][order], values[order])
+        series[name[len("/metrics/"):].split(":")[0]] = (at[keep], values)
     return series
 
 
