@@ -293,13 +293,25 @@ def _on_dask(variants: list[Variant], scheduler: str, report: Callable[[Row], No
         client.close()
 
 
-def earlier_sweep(out: Path) -> list[str]:
-    """The files of an earlier sweep in ``out`` (its table, overlay and run recordings),
-    by name; empty when ``out`` is missing or holds none."""
+def earlier_sweep(out: Path, variants: list[Variant]) -> list[str]:
+    """The files in ``out`` that this sweep would replace, by name: an earlier sweep's
+    table, overlay and the recordings its table lists, and any file a run of this one
+    would write over. Other files are never touched. Empty when ``out`` holds none."""
     if not out.is_dir():
         return []
-    return sorted(p.name for p in out.iterdir()
-                  if p.is_file() and (p.name == "results.csv" or p.suffix == ".rrd"))
+    found = {name for name in ("results.csv", "sweep.rrd") if (out / name).is_file()}
+    table = out / "results.csv"
+    if table.is_file():
+        try:
+            with table.open(newline="") as handle:
+                listed = [row.get("recording") or "" for row in csv.DictReader(handle)]
+        except (OSError, UnicodeDecodeError, csv.Error):
+            listed = []
+        found |= {Path(path).name for path in listed
+                  if path and Path(path).parent.resolve() == out.resolve()
+                  and Path(path).is_file()}
+    found |= {v.out.name for v in variants if v.out.is_file()}
+    return sorted(found)
 
 
 def table_columns(rows: list[Row]) -> list[str]:

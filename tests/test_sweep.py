@@ -217,6 +217,8 @@ def test_the_seed_can_be_swept(tmp_path):
 
 def test_a_second_sweep_into_the_same_folder_needs_force(tmp_path):
     assert sweep(tmp_path, "--workers", "2").exit_code == 0
+    mine = tmp_path / "mine.rrd"  # a file of the user's, no sweep's
+    mine.write_bytes(b"x")
     again = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=16",
                                      "--out", str(tmp_path)])
     assert again.exit_code == 2 and "holds an earlier sweep" in again.stderr
@@ -227,6 +229,7 @@ def test_a_second_sweep_into_the_same_folder_needs_force(tmp_path):
     rows = read_table(tmp_path)
     assert len(rows) == 1
     table_and_folder_agree(tmp_path, rows)  # the old sweep's recordings are gone
+    assert mine.read_bytes() == b"x"  # and nothing else
 
 
 def test_a_refused_sweep_creates_no_folder(tmp_path):

@@ -38,7 +38,8 @@ def sweep(
         metavar="tcp://host:port", help="run on this Dask scheduler instead (burnsim[cluster]); "
         "its workers must see --out")] = None,
     force: Annotated[bool, typer.Option(
-        "--force", help="replace an earlier sweep in --out (its table and recordings)")] = False,
+        "--force", help="replace an earlier sweep in --out (its table, overlay and the "
+        "recordings its table lists; no other file)")] = False,
     verbose: Verbose = False,
 ) -> None:
     """Run every combination of the grids, each to its own recording, into one results
@@ -58,7 +59,7 @@ def sweep(
         variants = plan(experiment, grid, repeat, out.resolve())
     except BurnsimError as exc:
         raise fail(str(exc)) from None
-    earlier = earlier_sweep(out)
+    earlier = earlier_sweep(out, variants)
     if earlier and not force:
         raise fail(f"--out {out}: holds an earlier sweep ({', '.join(earlier[:3])}"
                    f"{', ...' if len(earlier) > 3 else ''}); pass --force to replace it, or "
