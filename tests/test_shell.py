@@ -131,3 +131,29 @@ def test_heated_sheet_on_a_table_lifts_its_edges_the_same_at_any_dt(dt):
     reference = lift(1 / 30)
     assert reference == pytest.approx(curvature * SIDE**2 / 8, rel=0.1)
     assert lift(dt) == pytest.approx(reference, rel=0.02)
+
+
+def test_inverted_couples_counts_faces_that_swapped_sides_and_nothing_else():
+    """At rest none; a sheet bent into a half cylinder (faces still on their sides) none; the
+    same sheet turned upside down none; one couple whose top and bottom vertices swap: 1."""
+    from burnsim.run.metrics import inverted_couples
+
+    model, state, _ = lattice_scene(lattice_config(n=8))
+    assert inverted_couples(model, state) == 0
+    bottom, top = state.lattice.positions.reshape(model.lattice.grid_shape()).copy()
+    half = 0.5 * (top[..., 2] - bottom[..., 2])
+    radius = SIDE / np.pi  # the sheet's width rolled into a trough, half a cylinder about
+    angle = bottom[..., 0] / radius - np.pi / 2  # a line along y above it: the top face
+    centre = np.stack([radius * np.sin(angle), bottom[..., 1], -radius * np.cos(angle)], -1)
+    inward = -centre * np.array([1.0, 0.0, 1.0]) / radius  # inside, toward the axis
+    state.lattice.positions = np.concatenate([
+        (centre - half[..., None] * inward).reshape(-1, 3),  # bottom, outside
+        (centre + half[..., None] * inward).reshape(-1, 3)])  # top, inside
+    assert inverted_couples(model, state) == 0
+    upside_down = state.lattice.positions * np.array([1.0, -1.0, -1.0])  # 180 deg about x
+    state.lattice.positions = upside_down
+    assert inverted_couples(model, state) == 0
+    layers = upside_down.reshape(model.lattice.grid_shape()).copy()
+    layers[0, 4, 4], layers[1, 4, 4] = layers[1, 4, 4].copy(), layers[0, 4, 4].copy()
+    state.lattice.positions = layers.reshape(-1, 3)
+    assert inverted_couples(model, state) == 1

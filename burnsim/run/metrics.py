@@ -180,6 +180,19 @@ def evaluate(model: Model, state: State) -> dict[str, float]:
     return values
 
 
+def inverted_couples(model: Model, state: State) -> float:
+    """Couples whose faces have swapped sides [1]: the couple's vector from its bottom to
+    its top vertex points against the mid-surface normal there (``d/dx x d/dy`` of the
+    couples' midpoints, by central differences, one-sided at the edges). At rest every
+    couple's top lies along the normal; a shell whose faces cross has turned a bend or a
+    clamp into a hinge, which a sheet of paper or cloth never does."""
+    bottom, top = state.lattice.positions.reshape(model.lattice.grid_shape())
+    mid = 0.5 * (bottom + top)
+    along_y, along_x = np.gradient(mid, axis=(0, 1))
+    normal = np.cross(along_x, along_y)
+    return float(np.count_nonzero(np.einsum("ijk,ijk->ij", top - bottom, normal) <= 0.0))
+
+
 def particle_count(model: Model, state: State) -> float:
     """Live fire particles [1]."""
     return float(np.count_nonzero(state.particles.alive))
@@ -210,6 +223,7 @@ def scene_metrics(model: Model) -> dict[str, Metric]:
     if model.lattice is not None:
         chosen["kinetic_energy"] = kinetic_energy
         chosen["heat_delivered"] = heat_delivered
+        chosen["inverted_couples"] = inverted_couples
     if model.particles is not None:
         chosen["particle_count"] = particle_count
         chosen["particle_temperature"] = particle_temperature
