@@ -53,3 +53,31 @@ def test_the_implicit_scheme_converges_to_the_accurate_one_as_dt_shrinks():
     rows = bench.integrator_rows(["fig8-paper"], [240, 960], 0.5, 3840)
     error = {round(1 / r["dt"]): r["error"] for r in rows if r["scheme"] == "implicit"}
     assert error[960] < 0.5 * error[240]
+
+
+def test_peirce_bending_length_is_beam_theory_for_a_small_droop():
+    """A plate of stiffness B and weight q per area droops q l^4 / (8 B) at its tip (small
+    droop): Peirce's formula then gives back (B / q)^(1/3)."""
+    side, stiffness, weight = 0.3, 0.5, 0.5  # m, N m, N/m^2: a droop of 1 mm
+    droop = weight * side**4 / (8 * stiffness)
+    found = bench.peirce_bending_length(side, np.arctan2(droop, side))
+    assert found == pytest.approx((stiffness / weight) ** (1 / 3), rel=1e-3)
+    assert bench.peirce_bending_length(side, 0.0) == np.inf
+
+
+def test_a_scene_sheet_as_a_cantilever_has_its_lattice_bending_length():
+    """The clamped paper sheet's measured bending length is its lattice's (B / q)^(1/3),
+    within 10% (the droop is 3% of the overhang: beam theory's range); held by its corners
+    it sags less than clamped on one edge."""
+    (row,) = bench.material_rows(["paper"])
+    assert row["bending_length"] == pytest.approx(row["lattice_bending_length"], rel=0.1)
+    assert 0 < row["corner_sag"] < row["tip_droop"]
+
+
+def test_bench_materials_prints_every_named_sheet_and_refuses_a_flat_one():
+    done = CliRunner().invoke(app, ["bench", "materials", "hard-paper"])
+    assert done.exit_code == 0, done.output
+    (line,) = [r for r in done.stdout.splitlines() if r.startswith("hard-paper ")]
+    assert "card" in line
+    flat = CliRunner().invoke(app, ["bench", "materials", "spread-circle"])
+    assert flat.exit_code == 2 and "a flat sheet (no lattice)" in flat.stderr

@@ -2,10 +2,11 @@
 
 One module per suite: :mod:`~burnsim.bench.spread` (front solvers against exact arrival
 times, spread-only scaling, the speed-against-error plot), :mod:`~burnsim.bench.particles`
-(eq. 2, exact and binned), :mod:`~burnsim.bench.integrators` (stability, cost and error of
-each scheme) and :mod:`~burnsim.bench.scenes` (every experiment's steps/s and where they go);
-:mod:`~burnsim.bench.tables` holds what they share. ``burnsim bench`` (:mod:`burnsim.cli.bench`)
-runs them.
+(eq. 2, exact and binned), :mod:`~burnsim.bench.materials` (each sheet's bending length, as
+Peirce's cantilever measures it), :mod:`~burnsim.bench.integrators` (stability, cost and
+error of each scheme) and :mod:`~burnsim.bench.scenes` (every experiment's steps/s and where
+they go); :mod:`~burnsim.bench.tables` holds what they share. ``burnsim bench``
+(:mod:`burnsim.cli.bench`) runs them.
 """
 
 from burnsim.bench.integrators import (
@@ -14,6 +15,7 @@ from burnsim.bench.integrators import (
     integrator_step_time,
     largest_stable_dt,
 )
+from burnsim.bench.materials import material_rows, peirce_bending_length
 from burnsim.bench.particles import particle_heat_timing
 from burnsim.bench.scenes import PROCESSES, scene_rows
 from burnsim.bench.spread import (
@@ -32,6 +34,6 @@ from burnsim.bench.tables import format_table, markdown_table
 
 __all__ = ["PROCESSES", "SHIPPED_SETS", "SPEED", "case_fields", "dense_rule_times",
            "format_table", "integrator_rows", "integrator_step_time", "largest_stable_dt",
-           "markdown_table", "particle_heat_timing", "plot_speed_error", "point_source_case",
-           "scaling_rows", "scene_rows", "skfmm_times", "spread_accuracy", "spread_rows",
-           "spread_step_time"]
+           "markdown_table", "material_rows", "particle_heat_timing", "peirce_bending_length",
+           "plot_speed_error", "point_source_case", "scaling_rows", "scene_rows", "skfmm_times",
+           "spread_accuracy", "spread_rows", "spread_step_time"]

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from burnsim.cli.base import fail, rerun_logs, unwritable
+from burnsim.errors import BurnsimError
 
 bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",
                         rich_markup_mode=None, invoke_without_command=True)
@@ -207,3 +208,35 @@ def bench_particles() -> None:
                "binned: exact within 6 cm, 3 cm cubes beyond")
     typer.echo(bench.format_table(["particles", "exact ms/step", "binned ms/step",
                                    "binned max error"], rows))
+
+
+@bench_app.command("materials", short_help="each scene's sheet as a Peirce cantilever and held "
+                   "by its corners, beside the real material")
+def bench_materials(
+    names: Annotated[list[str] | None, typer.Argument(
+        help="experiments with a lattice (default: every one)")] = None,
+) -> None:
+    """Each scene's sheet, no fire, clamped along one edge (Peirce's cantilever, ASTM D1388)
+    and held by its four corners: its bending length against the real material's."""
+    from burnsim import bench
+    from burnsim.config.files import experiment_names, load_experiment
+
+    try:
+        chosen = names or [n for n in experiment_names()
+                           if load_experiment(n).lattice is not None]
+        for name in chosen:
+            if load_experiment(name).lattice is None:
+                raise fail(f"{name}: a flat sheet (no lattice): nothing bends")
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    rows = [[r["experiment"], f"{1e3 * r['areal_density']:.0f}",
+             f"{r['bending_stiffness']:.3g}", f"{100 * r['lattice_bending_length']:.1f}",
+             f"{100 * r['tip_droop']:.1f}", f"{100 * r['bending_length']:.1f}",
+             f"{100 * r['real_low']:.1f}-{100 * r['real_high']:.1f}",
+             f"{100 * r['corner_sag']:.2f}", r["real_source"]]
+            for r in bench.material_rows(chosen)]
+    typer.echo("a 0.3 m sheet, no fire, 6 s under gravity: clamped along one edge (tip droop, "
+               "Peirce bending length c), and held by its corners (centre sag)")
+    typer.echo(bench.format_table(
+        ["experiment", "q [g/m^2]", "B [N m]", "(B/q)^1/3 [cm]", "droop [cm]", "c [cm]",
+         "real c [cm]", "corner sag [cm]", "real material"], rows))
