@@ -222,13 +222,12 @@ def bench_materials(
     from burnsim.config.files import experiment_names, load_experiment
 
     try:
-        chosen = names or [n for n in experiment_names()
-                           if load_experiment(n).lattice is not None]
-        for name in chosen:
-            if load_experiment(name).lattice is None:
-                raise fail(f"{name}: a flat sheet (no lattice): nothing bends")
+        flat = {n for n in names or experiment_names() if load_experiment(n).lattice is None}
     except BurnsimError as exc:
         raise fail(str(exc)) from None
+    if names and flat:
+        raise fail(f"{sorted(flat)[0]}: a flat sheet (no lattice): nothing bends")
+    chosen = [n for n in names or experiment_names() if n not in flat]
     rows = [[r["experiment"], f"{1e3 * r['areal_density']:.0f}",
              f"{r['bending_stiffness']:.3g}", f"{100 * r['lattice_bending_length']:.1f}",
              f"{100 * r['tip_droop']:.1f}", f"{100 * r['bending_length']:.1f}",

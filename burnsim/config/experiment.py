@@ -132,8 +132,9 @@ class Experiment(Strict):
             found.append(f"duration = {self.duration:.6g} s is not a whole number of steps of "
                          f"dt = {self.dt:.6g} s: the run takes {self.total_steps} steps, "
                          f"{self.end_time:.6g} s")
-        late = [(field, start) for field, start in self._ignitions() if start > self.end_time]
-        if late and len(late) == len(self._ignitions()):
+        sources = self._ignitions()
+        late = [(field, start) for field, start in sources if start > self.end_time]
+        if late and len(late) == len(sources):
             found.append(f"every ignition starts after the run ends at {self.end_time:.6g} "
                          "s: nothing burns (as in a controlled case without fire)")
         else:
