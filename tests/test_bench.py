@@ -66,18 +66,18 @@ def test_peirce_bending_length_is_beam_theory_for_a_small_droop():
 
 
 def test_a_scene_sheet_as_a_cantilever_has_its_lattice_bending_length():
-    """The clamped paper sheet's measured bending length is its lattice's (B / q)^(1/3),
-    within 10% (the droop is 3% of the overhang: beam theory's range); held by its corners
-    it sags less than clamped on one edge."""
-    (row,) = bench.material_rows(["paper"])
+    """The silk's Peirce strip (drooping near the standard's 41.5 degrees) measures its
+    lattice's own bending length (B / q g)^(1/3) within 10%; held by its corners it sags
+    less than the 30 cm sheet clamped on one edge droops."""
+    (row,) = bench.material_rows(["silk"])
     assert row["bending_length"] == pytest.approx(row["lattice_bending_length"], rel=0.1)
     assert 0 < row["corner_sag"] < row["tip_droop"]
 
 
 def test_bench_materials_prints_every_named_sheet_and_refuses_a_flat_one():
-    done = CliRunner().invoke(app, ["bench", "materials", "hard-paper"])
+    done = CliRunner().invoke(app, ["bench", "materials", "hard-paper", "--no-swing"])
     assert done.exit_code == 0, done.output
     (line,) = [r for r in done.stdout.splitlines() if r.startswith("hard-paper ")]
-    assert "card" in line
+    assert "board" in line
     flat = CliRunner().invoke(app, ["bench", "materials", "spread-circle"])
     assert flat.exit_code == 2 and "a flat sheet (no lattice)" in flat.stderr

@@ -73,7 +73,9 @@ def test_paper_curl_comes_from_the_heat(paper):
 def test_cloth_ends_lower_than_paper(runs):
     assert runs["cloth"].metrics["mean_height"][-1] < runs["paper"].metrics["mean_height"][-1]
     cloth = runs["cloth"].metrics["mean_height"]
-    assert cloth[-1] < cloth[60]  # it sinks as it burns
+    # real cloth has nothing to hold it flat: held by its corners it sags at once, its
+    # mean height a centimetre down within 2 s (the corner-held drape: tests/test_materials.py)
+    assert cloth[60] < -0.01
 
 
 def test_hard_paper_deforms_less_than_paper(runs):

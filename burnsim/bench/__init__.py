@@ -15,7 +15,7 @@ from burnsim.bench.integrators import (
     integrator_step_time,
     largest_stable_dt,
 )
-from burnsim.bench.materials import material_rows, peirce_bending_length
+from burnsim.bench.materials import material_rows, peirce_bending_length, swing_rows
 from burnsim.bench.particles import particle_heat_timing
 from burnsim.bench.scenes import PROCESSES, scene_rows
 from burnsim.bench.spread import (
@@ -36,4 +36,4 @@ __all__ = ["PROCESSES", "SHIPPED_SETS", "SPEED", "case_fields", "dense_rule_time
            "format_table", "integrator_rows", "integrator_step_time", "largest_stable_dt",
            "markdown_table", "material_rows", "particle_heat_timing", "peirce_bending_length",
            "plot_speed_error", "point_source_case", "scaling_rows", "scene_rows", "skfmm_times",
-           "spread_accuracy", "spread_rows", "spread_step_time"]
+           "spread_accuracy", "spread_rows", "spread_step_time", "swing_rows"]

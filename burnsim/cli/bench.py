@@ -210,14 +210,17 @@ def bench_particles() -> None:
                                    "binned max error"], rows))
 
 
-@bench_app.command("materials", short_help="each scene's sheet as a Peirce cantilever and held "
-                   "by its corners, beside the real material")
+@bench_app.command("materials", short_help="each scene's sheet clamped, corner-held, hung and "
+                   "swinging, beside the real material")
 def bench_materials(
     names: Annotated[list[str] | None, typer.Argument(
         help="experiments with a lattice (default: every one)")] = None,
+    swing: Annotated[bool, typer.Option(
+        "--swing/--no-swing", help="also swing each sheet with each scheme (slower)")] = True,
 ) -> None:
-    """Each scene's sheet, no fire, clamped along one edge (Peirce's cantilever, ASTM D1388)
-    and held by its four corners: its bending length against the real material's."""
+    """Each scene's sheet, no fire: a Peirce strip (ASTM D1388) and the 30 cm sheet clamped
+    along one edge, held by its four corners, hung by its top edge, and released to swing:
+    its bending length against the real material's, and each integrator's swing error."""
     from burnsim import bench
     from burnsim.config.files import experiment_names, load_experiment
 
@@ -229,13 +232,27 @@ def bench_materials(
         raise fail(f"{sorted(flat)[0]}: a flat sheet (no lattice): nothing bends")
     chosen = [n for n in names or experiment_names() if n not in flat]
     rows = [[r["experiment"], f"{1e3 * r['areal_density']:.0f}",
-             f"{r['bending_stiffness']:.3g}", f"{100 * r['lattice_bending_length']:.1f}",
-             f"{100 * r['tip_droop']:.1f}", f"{100 * r['bending_length']:.1f}",
+             f"{r['bending_stiffness']:.3g}", f"{1e3 * r['thickness']:.2f}",
+             f"{100 * r['bending_length']:.2f}",
              f"{100 * r['real_low']:.1f}-{100 * r['real_high']:.1f}",
-             f"{100 * r['corner_sag']:.2f}", r["real_source"]]
+             f"{100 * r['tip_droop_share']:.0f}", f"{100 * r['corner_sag']:.2f}",
+             f"{100 * r['hung_stretch']:.2f}", f"{r['inverted']:.0f}", r["real_source"]]
             for r in bench.material_rows(chosen)]
-    typer.echo("a 0.3 m sheet, no fire, 6 s under gravity: clamped along one edge (tip droop, "
-               "Peirce bending length c), and held by its corners (centre sag)")
+    typer.echo("no fire, 6 s under gravity: c from a Peirce strip of twice the real bending "
+               "length; the 0.3 m sheet clamped (tip droop), corner-held (centre sag) and hung "
+               "by its top edge (largest spring strain)")
     typer.echo(bench.format_table(
-        ["experiment", "q [g/m^2]", "B [N m]", "(B/q)^1/3 [cm]", "droop [cm]", "c [cm]",
-         "real c [cm]", "corner sag [cm]", "real material"], rows))
+        ["experiment", "q [g/m^2]", "B [N m]", "t [mm]", "c [cm]", "real c [cm]",
+         "droop [%]", "corner sag [cm]", "hung strain [%]", "inverted", "real material"],
+        rows))
+    if not swing:
+        return
+    typer.echo("\nswing: held along one edge, released flat, at the scene's dt; error: largest "
+               "vertex distance from symplectic Euler at 8x its substeps, over the side")
+    typer.echo(bench.format_table(
+        ["experiment", "scheme", "error 0.5 s [%]", "error 1 s [%]", "energy lost [mJ]",
+         "reference's [mJ]", "ms/step"],
+        [[r["experiment"], r["scheme"], f"{100 * r['error_0.5']:.3g}",
+          f"{100 * r['error_1']:.3g}", f"{1e3 * r['energy_lost']:.3g}",
+          f"{1e3 * r['reference_energy_lost']:.3g}", f"{r['ms_per_step']:.1f}"]
+         for r in bench.swing_rows(chosen)]))

@@ -8,9 +8,11 @@ the sections agree with one another.
 from __future__ import annotations
 
 import math
+from typing import Any
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationError, model_validator
 
+from burnsim.config import material as material_lattice
 from burnsim.config.schema import (
     Environment,
     Ignition,
@@ -19,6 +21,7 @@ from burnsim.config.schema import (
     Particles,
     Recording,
     Sheet,
+    ShellMaterial,
     Spread,
     Strict,
 )
@@ -76,6 +79,35 @@ class Experiment(Strict):
     integrator: Integrator = Field(default_factory=Integrator)
     environment: Environment = Field(default_factory=Environment)
     recording: Recording = Field(default_factory=Recording)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _lattice_of_material(cls, data: Any) -> Any:
+        """Fill the lattice fields a ``[lattice.material]`` gives (mass, springs, thickness,
+        damping); a value given beside the material must be the one it gives."""
+        if not isinstance(data, dict):
+            return data
+        lattice = data.get("lattice")
+        if not isinstance(lattice, dict) or not isinstance(lattice.get("material"), dict):
+            return data
+        sheet = data.get("sheet")
+        side = sheet.get("side", Sheet.model_fields["side"].default) if isinstance(
+            sheet, dict) else None
+        try:
+            material = ShellMaterial.model_validate(lattice["material"])
+        except ValidationError:
+            return data  # the field errors are reported where they are
+        if isinstance(side, bool) or not isinstance(side, (int, float)) or side <= 0:
+            return data  # so is a bad side
+        derived = material_lattice.lattice_values(material.model_dump(), side)
+        wrong = material_lattice.conflicts(lattice, derived)
+        if wrong:
+            raise ValueError(
+                f"{', '.join(wrong)}: lattice.material gives "
+                + ", ".join(f"{name} = {derived[name]:.6g}" for name in
+                            material_lattice.DERIVED)
+                + "; leave these out, or leave out the material")
+        return {**data, "lattice": {**lattice, **derived}}
 
     @model_validator(mode="after")
     def _consistent(self) -> Experiment:
@@ -181,7 +213,7 @@ class Experiment(Strict):
                 raise ValueError(
                     f"integrator: these springs need {needed} symplectic substeps per step, "
                     f"more than integrator.max_substeps = {self.integrator.max_substeps}; "
-                    "use scheme = projective or a smaller dt")
+                    "raise integrator.max_substeps, use scheme = implicit, or a smaller dt")
 
     @property
     def total_steps(self) -> int:

@@ -147,6 +147,30 @@ class Spread(Strict):
 Vector3 = tuple[float, float, float]
 
 
+class ShellMaterial(Strict):
+    """The sheet's material in physical units; the lattice's mass, springs, face
+    separation and damping follow from it (:mod:`burnsim.config.material`), so the
+    sheet bends, stretches and weighs the same at any lattice size."""
+
+    areal_density: float = Field(
+        ..., gt=0.0, le=100.0, description="mass per area q [kg/m^2], range (0, 100]")
+    stretch_stiffness: float = Field(
+        ..., gt=0.0, le=1e9,
+        description="in-plane force per unit width per unit strain S [N/m], range (0, 1e9]")
+    bending_stiffness: float = Field(
+        ..., gt=0.0, le=1e6,
+        description="moment per unit width per unit curvature B [N m], range (0, 1e6]")
+    damping_rate: float = Field(
+        0.0, ge=0.0, le=1e4,
+        description="velocity damping per unit mass, eq. (12)'s Cdamping / mass [1/s], "
+                    "range [0, 1e4]")
+    spring_ratio: tuple[Annotated[float, Field(gt=0.0)], Annotated[float, Field(gt=0.0)],
+                        Annotated[float, Field(ge=0.0)]] = Field(
+        (1.0, 1.0, 1.0), strict=False,
+        description="Kstructure : Kshear : Kflex [1], each > 0 (Kflex >= 0): how the "
+                    "stretch stiffness is shared among the springs (Table 1's proportions)")
+
+
 class Lattice(Strict):
     """The FFD control lattice of couples and its mass-spring dynamics (paper §4).
 
@@ -154,6 +178,11 @@ class Lattice(Strict):
     other value is ours to choose and each experiment file says what it chose.
     """
 
+    material: ShellMaterial | None = Field(
+        None,
+        description="the sheet's material in physical units; when given, mass, Cdamping, "
+                    "Kstructure, Kshear, Kflex and thickness are derived from it (and may "
+                    "be left out)")
     model: Literal["ours", "melek", "both"] = Field(
         "ours",
         description="deformation: ours (D turns the adjacent couples, springs carry it), "

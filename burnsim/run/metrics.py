@@ -181,16 +181,21 @@ def evaluate(model: Model, state: State) -> dict[str, float]:
 
 
 def inverted_couples(model: Model, state: State) -> float:
-    """Couples whose faces have swapped sides [1]: the couple's vector from its bottom to
-    its top vertex points against the mid-surface normal there (``d/dx x d/dy`` of the
+    """Free couples whose faces have swapped sides [1]: the couple's vector from its bottom
+    to its top vertex points against the mid-surface normal there (``d/dx x d/dy`` of the
     couples' midpoints, by central differences, one-sided at the edges). At rest every
     couple's top lies along the normal; a shell whose faces cross has turned a bend or a
-    clamp into a hinge, which a sheet of paper or cloth never does."""
-    bottom, top = state.lattice.positions.reshape(model.lattice.grid_shape())
+    clamp into a hinge, which a sheet of paper or cloth never does. Pinned couples are held
+    as the clamp holds them and are not counted (where a floppy strip leaves its clamp
+    straight down, the one-sided normal there turns with the strip, not with the clamp)."""
+    lattice = model.lattice
+    bottom, top = state.lattice.positions.reshape(lattice.grid_shape())
     mid = 0.5 * (bottom + top)
     along_y, along_x = np.gradient(mid, axis=(0, 1))
     normal = np.cross(along_x, along_y)
-    return float(np.count_nonzero(np.einsum("ijk,ijk->ij", top - bottom, normal) <= 0.0))
+    free = ~lattice.pinned.reshape(lattice.grid_shape()[:3]).all(axis=0)
+    turned = np.einsum("ijk,ijk->ij", top - bottom, normal) <= 0.0
+    return float(np.count_nonzero(turned & free))
 
 
 def particle_count(model: Model, state: State) -> float:

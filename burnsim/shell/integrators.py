@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
@@ -108,19 +109,56 @@ def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
     _constrain(x, v, dyn, dt)
 
 
+@njit(cache=True, error_model="numpy")
+def _symplectic_substeps(x, v, external, springs, rest_length, stiffness, inverse_mass,
+                         damping_factor, h, substeps, ground):
+    count = x.shape[0]
+    half = count // 2
+    force = np.empty_like(x)
+    for _ in range(substeps):
+        force[:] = external
+        for s in range(springs.shape[0]):
+            a, b = springs[s, 0], springs[s, 1]
+            dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+            length = math.sqrt(dx * dx + dy * dy + dz * dz)
+            pull = stiffness[s] * (length - rest_length[s]) / max(length, 1e-300)
+            force[a, 0] += pull * dx
+            force[a, 1] += pull * dy
+            force[a, 2] += pull * dz
+            force[b, 0] -= pull * dx
+            force[b, 1] -= pull * dy
+            force[b, 2] -= pull * dz
+        for i in range(count):
+            scale = h * inverse_mass[i]
+            for axis in range(3):
+                v[i, axis] = (v[i, axis] + scale * force[i, axis]) * damping_factor[i]
+                x[i, axis] += h * v[i, axis]
+        # The table pushes every couple that reaches below it back up as a whole (its
+        # faces keep their distance) and stops its fall, in every substep.
+        for c in range(half):
+            low = min(x[c, 2], x[c + half, 2])
+            if low < ground:
+                for i in (c, c + half):
+                    x[i, 2] += ground - low
+                    v[i, 2] = max(v[i, 2], 0.0)
+
+
 def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> None:
-    """Semi-implicit Euler with implicit damping in ``substeps`` equal substeps, in place.
+    """Semi-implicit Euler with implicit damping in ``substeps`` equal substeps, in place:
+    per substep ``h``, ``v = (v + h F(x) / m) / (1 + h c / m)``, ``x += h v`` (a compiled
+    loop over the substeps and springs: the cost is substeps x springs). The ground
+    plane acts in every substep, so a sheet on a table never sinks into it within a step.
 
     The position constraints act once, at the end of the step.
     """
     h = dt / substeps
-    inverse = dyn.inverse_mass[:, None]
-    damping = 1.0 / (1.0 + h * dyn.damping[:, None] * inverse)
-    for _ in range(substeps):
-        force = external + spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
-        v += h * force * inverse
-        v *= damping
-        x += h * v
+    damping = 1.0 / (1.0 + h * dyn.damping * dyn.inverse_mass)
+    _symplectic_substeps(x, v, np.ascontiguousarray(external, np.float64),
+                         np.ascontiguousarray(dyn.springs),
+                         np.asarray(dyn.rest_length, np.float64),
+                         np.asarray(dyn.stiffness, np.float64),
+                         np.asarray(dyn.inverse_mass, np.float64), damping, float(h),
+                         int(substeps), -np.inf if dyn.ground is None else float(dyn.ground))
     _constrain(x, v, dyn, dt)
 
 

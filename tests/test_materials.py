@@ -1,0 +1,97 @@
+"""Sheets in physical units: the lattice a material gives, and the controlled cases that
+compare each scene's sheet with the real material it is named after."""
+
+import math
+
+import numpy as np
+import pytest
+
+from burnsim.bench.materials import REAL_BENDING_LENGTH, material_rows, swing_rows
+from burnsim.config.files import ConfigError, load_experiment
+from burnsim.config.material import lattice_values
+from burnsim.shell.lattice import bending_stiffness
+
+#: The scenes whose lattice is derived from a material in physical units.
+MATERIAL_SCENES = ["cloth", "silk", "hard-paper"]
+
+
+@pytest.mark.parametrize("name", ["cloth", "curtain", "silk", "hard-paper"])
+def test_the_lattice_has_the_material_s_stiffness_and_weight(name):
+    config = load_experiment(name)
+    lattice, material = config.lattice, config.lattice.material
+    assert bending_stiffness(lattice.Kstructure, lattice.Kshear, lattice.Kflex,
+                             lattice.thickness) == pytest.approx(material.bending_stiffness)
+    assert 2 * (lattice.Kstructure + lattice.Kshear + 4 * lattice.Kflex) == pytest.approx(
+        material.stretch_stiffness)
+    assert lattice.mass == pytest.approx(material.areal_density * config.sheet.side**2)
+    assert lattice.Cdamping == pytest.approx(material.damping_rate * lattice.mass)
+    ratio = np.array(material.spring_ratio)
+    springs = np.array([lattice.Kstructure, lattice.Kshear, lattice.Kflex])
+    assert springs / springs[0] == pytest.approx(ratio / ratio[0])
+
+
+def test_a_finer_lattice_or_a_smaller_sheet_is_the_same_material():
+    base = load_experiment("cloth")
+    finer = load_experiment("cloth", ["lattice.nx=32", "lattice.ny=32",
+                                      "integrator.max_substeps=100000"])
+    smaller = load_experiment("cloth", ["sheet.side=0.1", "ignition.points.0.x=0.05",
+                                        "ignition.points.0.y=0.05",
+                                        "integrator.max_substeps=100000"])
+    for other in (finer, smaller):
+        assert other.lattice.thickness == base.lattice.thickness
+        assert other.lattice.Kstructure == base.lattice.Kstructure
+    assert smaller.lattice.mass == pytest.approx(base.lattice.mass / 9)
+
+
+def test_a_lattice_value_beside_the_material_that_disagrees_is_refused():
+    with pytest.raises(ConfigError) as refused:
+        load_experiment("cloth", ["lattice.thickness=0.02"])
+    assert "lattice.thickness = 0.02" in str(refused.value)
+    assert "lattice.material gives" in str(refused.value)
+    same = lattice_values(load_experiment("cloth").lattice.material.model_dump(), 0.3)
+    assert load_experiment("cloth", [f"lattice.thickness={same['thickness']!r}"])
+
+
+def test_a_bad_material_value_names_its_field_and_range():
+    with pytest.raises(ConfigError) as refused:
+        load_experiment("silk", ["lattice.material.bending_stiffness=-1"])
+    assert "lattice.material.bending_stiffness" in str(refused.value)
+
+
+@pytest.fixture(scope="module")
+def rows():
+    return {row["experiment"]: row for row in material_rows(MATERIAL_SCENES)}
+
+
+@pytest.mark.parametrize("name", MATERIAL_SCENES)
+def test_peirce_bending_length_is_the_real_material_s(rows, name):
+    """ASTM D1388: a strip of twice the real bending length, clamped, droops to Peirce's
+    angle; its measured bending length is within 0.6-1.6x of the source's."""
+    row = rows[name]
+    low, high, _ = REAL_BENDING_LENGTH[name]
+    assert 0.6 * low <= row["bending_length"] <= 1.6 * (high if math.isfinite(high) else low)
+    assert row["inverted"] == 0  # no couple turned over, clamped, hung or corner-held
+
+
+def test_a_30_cm_cloth_hangs_from_its_clamp_and_card_stands_out(rows):
+    assert rows["cloth"]["tip_droop_share"] >= 0.8
+    assert rows["silk"]["tip_droop_share"] >= 0.8
+    # card (a bending length of ~21 cm) droops, but far less than a fabric
+    assert 0.05 <= rows["hard-paper"]["tip_droop_share"] <= 0.6
+
+
+def test_corner_held_cloth_sags_and_silk_hardly_stretches(rows):
+    assert rows["cloth"]["corner_sag"] >= 0.025
+    assert rows["silk"]["hung_stretch"] < 0.03
+
+
+@pytest.mark.parametrize("name", ["cloth", "silk"])
+def test_the_scene_s_integrator_swings_the_sheet_as_the_reference_does(name):
+    scheme = load_experiment(name).integrator.scheme
+    (row,) = swing_rows([name], schemes=(scheme,))
+    assert row["error_0.5"] < 0.02
+    # silk, flapping past the vertical by 1 s, is 3% off then (its between-face springs,
+    # stiff enough that no couple turns over, raise symplectic Euler's error from 1.4%)
+    assert row["error_1"] < (0.02 if name == "cloth" else 0.04)
+    # no numerical damping on top of the material's
+    assert row["energy_lost"] <= 1.02 * row["reference_energy_lost"]
