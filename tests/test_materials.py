@@ -6,16 +6,23 @@ import math
 import numpy as np
 import pytest
 
-from burnsim.bench.materials import REAL_BENDING_LENGTH, material_rows, swing_rows
+from burnsim.bench.materials import (
+    REAL_BENDING_LENGTH,
+    SETTLE_RATE,
+    held_sheet,
+    material_rows,
+    swing_rows,
+)
 from burnsim.config.files import ConfigError, load_experiment
 from burnsim.config.material import lattice_values
 from burnsim.shell.lattice import bending_stiffness
 
 #: The scenes whose lattice is derived from a material in physical units.
-MATERIAL_SCENES = ["cloth", "silk", "hard-paper"]
+MATERIAL_SCENES = ["paper", "cloth", "silk", "hard-paper"]
 
 
-@pytest.mark.parametrize("name", ["cloth", "curtain", "silk", "hard-paper"])
+@pytest.mark.parametrize("name", ["paper", "melek-vs-ours", "cloth", "curtain", "silk",
+                                  "hard-paper"])
 def test_the_lattice_has_the_material_s_stiffness_and_weight(name):
     config = load_experiment(name)
     lattice, material = config.lattice, config.lattice.material
@@ -74,24 +81,34 @@ def test_peirce_bending_length_is_the_real_material_s(rows, name):
 
 
 def test_a_30_cm_cloth_hangs_from_its_clamp_and_card_stands_out(rows):
+    assert rows["paper"]["tip_droop_share"] >= 0.6
     assert rows["cloth"]["tip_droop_share"] >= 0.8
     assert rows["silk"]["tip_droop_share"] >= 0.8
-    # card (a bending length of ~21 cm) droops, but far less than a fabric
+    # card (a bending length of ~21 cm) droops, but far less than paper
     assert 0.05 <= rows["hard-paper"]["tip_droop_share"] <= 0.6
 
 
 def test_corner_held_cloth_sags_and_silk_hardly_stretches(rows):
-    assert rows["cloth"]["corner_sag"] >= 0.025
+    # 2.99 cm on the scene's lattice
+    assert rows["cloth"]["corner_sag"] >= 0.029
     assert rows["silk"]["hung_stretch"] < 0.03
 
 
-@pytest.mark.parametrize("name", ["cloth", "silk"])
+def test_the_corner_held_drape_is_converged_at_twice_the_lattice(rows):
+    _, finer, inverted, _ = held_sheet("cloth", ["corners"], 6.0, damping_rate=SETTLE_RATE,
+                                       lattice_cells=32)
+    sag = finer[0, 0, 2] - finer[finer.shape[0] // 2, finer.shape[1] // 2, 2]
+    assert sag == pytest.approx(rows["cloth"]["corner_sag"], rel=0.1)
+    assert inverted == 0
+
+
+@pytest.mark.parametrize("name", ["paper", "cloth", "silk"])
 def test_the_scene_s_integrator_swings_the_sheet_as_the_reference_does(name):
     scheme = load_experiment(name).integrator.scheme
     (row,) = swing_rows([name], schemes=(scheme,))
     assert row["error_0.5"] < 0.02
     # silk, flapping past the vertical by 1 s, is 3% off then (its between-face springs,
     # stiff enough that no couple turns over, raise symplectic Euler's error from 1.4%)
-    assert row["error_1"] < (0.02 if name == "cloth" else 0.04)
+    assert row["error_1"] < (0.04 if name == "silk" else 0.02)
     # no numerical damping on top of the material's
     assert row["energy_lost"] <= 1.02 * row["reference_energy_lost"]

@@ -171,7 +171,7 @@ def test_a_file_or_folder_named_like_an_experiment_does_not_shadow_it(tmp_path, 
 
 
 def test_show_says_which_fields_are_unset_and_what_that_means():
-    shown = invoke("show", "paper").stdout
+    shown = invoke("show", "cloth").stdout
     comments = shown[shown.index("# Unset"):]
     for field in ("steps", "lattice.Kbetween", "particles.bin_size", "integrator.substeps",
                   "environment.wind"):

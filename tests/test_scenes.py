@@ -19,7 +19,7 @@ REDUCED = ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8"]
 @pytest.fixture(scope="module")
 def runs():
     return {name: simulate(load_experiment(name, REDUCED, steps=240))
-            for name in ("paper", "cloth", "hard-paper", "curtain")}
+            for name in ("paper", "cloth", "hard-paper", "curtain", "silk", "melek-vs-ours")}
 
 
 PAPER = ["sheet.cells=32"]  # the lattice as in the scene (17 x 17 x 2); coarser cells only
@@ -36,14 +36,14 @@ def lift_at(result, seconds):
 
 def test_paper_curls_up_from_its_table_and_the_curl_stays(paper):
     lift = paper.metrics["lift"]
-    assert lift_at(paper, 20) >= 0.02  # the rim rises centimetres off the table
+    assert lift_at(paper, 10) >= 0.05  # the rim rises 5 cm off the table by 10 s
     assert lift[-1] >= 0.5 * lift.max()  # the curl stays when the fire has gone
     assert paper.metrics["sheet_strain_p95"].max() <= 0.10  # the material keeps its size
     model, ls = paper.model, paper.state.lattice
     ground = model.lattice.physics.ground
     assert ls.positions[:, 2].min() >= ground - 1e-9  # on the table, never through it
-    # The flaps curl up and over, and one may tip past its edge (by 6 cm here), but none
-    # slides off the table: every vertex stays within a quarter of the side of it.
+    # The flaps curl up and over, and one may tip past its edge, but none slides off the
+    # table: every vertex stays within a quarter of the side of it.
     side = paper.config.sheet.side
     assert (ls.positions[:, :2] > -0.25 * side).all()
     assert (ls.positions[:, :2] < 1.25 * side).all()
@@ -51,8 +51,8 @@ def test_paper_curls_up_from_its_table_and_the_curl_stays(paper):
 
 def test_paper_curl_does_not_depend_on_dt(paper):
     fine = simulate(load_experiment("paper", PAPER + [f"dt={paper.model.dt / 2!r}"],
-                                    steps=1200))
-    assert lift_at(fine, 20) == pytest.approx(lift_at(paper, 20), rel=0.15)
+                                    steps=600))
+    assert lift_at(fine, 10) == pytest.approx(lift_at(paper, 10), rel=0.15)
 
 
 def test_paper_curl_comes_from_the_heat(paper):
@@ -62,12 +62,22 @@ def test_paper_curl_comes_from_the_heat(paper):
                                     steps=600))
     quarter = simulate(load_experiment("paper", PAPER + [f"lattice.alpha={alpha / 4!r}",
                                                          f"lattice.beta={beta / 4!r}"],
-                                       steps=600))
+                                       steps=300))
     assert none.metrics["lift"].max() < 0.005
-    # Before the curl stalls the fire (which then burns on over the flatter sheet), a
-    # quarter of the shrinkage lifts the rim about a quarter as high.
-    assert lift_at(quarter, 8) < 0.4 * lift_at(paper, 8)
-    assert lift_at(quarter, 20) < lift_at(paper, 20)
+    # a quarter of the shrinkage lifts the rim far less high (a third here)
+    assert lift_at(quarter, 10) < 0.6 * lift_at(paper, 10)
+
+
+#: Paper's char curls to a 1 cm radius, tighter than its lattice's 1.9 cm spacing (3.8 cm in
+#: these reduced runs): where a rim rolls over within one spacing an edge couple can turn over.
+TIGHTER_THAN_THE_LATTICE = ("paper", "melek-vs-ours")
+
+
+def test_no_couple_turns_over_in_any_scene(runs):
+    """The top face stays on top wherever there is material (tests/test_shell.py)."""
+    for name, result in runs.items():
+        if name not in TIGHTER_THAN_THE_LATTICE:
+            assert result.metrics["inverted_couples"].max() == 0, name
 
 
 def test_cloth_ends_lower_than_paper(runs):

@@ -135,7 +135,8 @@ def test_heated_sheet_on_a_table_lifts_its_edges_the_same_at_any_dt(dt):
 
 def test_inverted_couples_counts_faces_that_swapped_sides_and_nothing_else():
     """At rest none; a sheet bent into a half cylinder (faces still on their sides) none; the
-    same sheet turned upside down none; one couple whose top and bottom vertices swap: 1."""
+    same sheet turned upside down none; one couple whose top and bottom vertices swap: 1,
+    but not once it has burnt, and a swapped couple in a clamp is not counted."""
     from burnsim.run.metrics import inverted_couples
 
     model, state, _ = lattice_scene(lattice_config(n=8))
@@ -157,3 +158,14 @@ def test_inverted_couples_counts_faces_that_swapped_sides_and_nothing_else():
     layers[0, 4, 4], layers[1, 4, 4] = layers[1, 4, 4].copy(), layers[0, 4, 4].copy()
     state.lattice.positions = layers.reshape(-1, 3)
     assert inverted_couples(model, state) == 1
+    # ... unless that couple's material has burnt away (ash has no faces to swap)
+    couple = 4 * (model.lattice.nx + 1) + 4
+    state.lattice.burnt_per_area[couple] = model.lattice.cells_per_area[couple]
+    assert inverted_couples(model, state) == 0
+    # and a pinned couple is the clamp's, not counted
+    state.lattice.burnt_per_area[couple] = 0.0
+    pinned = lattice_scene(lattice_config(n=8, pins=["left"]))[0]
+    assert inverted_couples(pinned, state) == 1
+    layers[0, 4, 0], layers[1, 4, 0] = layers[1, 4, 0].copy(), layers[0, 4, 0].copy()
+    state.lattice.positions = layers.reshape(-1, 3)
+    assert inverted_couples(pinned, state) == 1

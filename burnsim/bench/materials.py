@@ -50,10 +50,12 @@ def peirce_bending_length(overhang: float, angle: float) -> float:
 
 def sheet_config(name: str, pins: list[str], seconds: float, side: float | None = None,
                  damping_rate: float | None = None, gravity=(0.0, 0.0, -9.81),
-                 scheme: str | None = None, substeps: int | None = None):
+                 scheme: str | None = None, substeps: int | None = None,
+                 lattice_cells: int | None = None):
     """The scene's sheet without fire, flat, under ``gravity`` [m/s^2], held by ``pins``,
     for ``seconds`` [s]; cut to ``side`` [m] and damped at ``damping_rate`` [1/s] if given
-    (its material stays; the lattice follows it), stepped by ``scheme`` if given."""
+    (its material stays; the lattice follows it), stepped by ``scheme`` if given, on a
+    lattice of ``lattice_cells`` per side if given."""
     from burnsim.config.files import load_experiment, validate
     from burnsim.config.material import DERIVED
 
@@ -68,6 +70,9 @@ def sheet_config(name: str, pins: list[str], seconds: float, side: float | None 
         lattice["Cdamping"] = damping_rate * lattice["mass"]
     if side is not None:
         raw["sheet"]["side"] = side
+    if lattice_cells is not None:
+        lattice["nx"] = lattice["ny"] = lattice_cells
+        raw["sheet"]["cells"] = max(raw["sheet"]["cells"], lattice_cells)
     side = raw["sheet"]["side"]
     raw["ignition"] = {"points": [{"x": 0.5 * side, "y": 0.5 * side, "time": 1e6}]}
     raw["environment"] = {"gravity": list(gravity), "pinned_edges": pins}

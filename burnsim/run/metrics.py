@@ -187,15 +187,19 @@ def inverted_couples(model: Model, state: State) -> float:
     couple's top lies along the normal; a shell whose faces cross has turned a bend or a
     clamp into a hinge, which a sheet of paper or cloth never does. Pinned couples are held
     as the clamp holds them and are not counted (where a floppy strip leaves its clamp
-    straight down, the one-sided normal there turns with the strip, not with the clamp)."""
-    lattice = model.lattice
-    bottom, top = state.lattice.positions.reshape(lattice.grid_shape())
+    straight down, the one-sided normal there turns with the strip, not with the clamp);
+    nor are couples with less than LIVE_SPRING of their material left, as in the strain
+    statistics (ash has no faces to swap)."""
+    lattice, ls = model.lattice, state.lattice
+    bottom, top = ls.positions.reshape(lattice.grid_shape())
     mid = 0.5 * (bottom + top)
     along_y, along_x = np.gradient(mid, axis=(0, 1))
     normal = np.cross(along_x, along_y)
     free = ~lattice.pinned.reshape(lattice.grid_shape()[:3]).all(axis=0)
+    share = material_share(ls.burnt_per_area, lattice.cells_per_area)[:lattice.couples]
+    counted = free & (share.reshape(free.shape) >= LIVE_SPRING)
     turned = np.einsum("ijk,ijk->ij", top - bottom, normal) <= 0.0
-    return float(np.count_nonzero(turned & free))
+    return float(np.count_nonzero(turned & counted))
 
 
 def particle_count(model: Model, state: State) -> float:
