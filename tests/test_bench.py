@@ -39,7 +39,7 @@ def test_the_suite_writes_every_section(tmp_path, monkeypatch):
     assert [s["experiment"] for s in report["scenes"]] == ["spread-circle"]
     assert [r["N"] for r in report["scaling"]["rows"]] == [64, 128]
     assert {r["scheme"] for r in report["integrators"]} == {"explicit", "symplectic",
-                                                             "implicit", "projective"}
+                                                             "implicit"}
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for section in ("## Spread", "## Heat", "## Integrators", "## Scenes", "## Scaling"):
         assert section in done.stdout

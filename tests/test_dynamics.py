@@ -9,7 +9,7 @@ from burnsim.shell.forces import spring_forces, spring_strain
 from burnsim.shell.integrators import auto_substeps, symplectic_step
 
 
-@pytest.mark.parametrize("scheme", ["symplectic", "projective", "implicit"])
+@pytest.mark.parametrize("scheme", ["symplectic", "implicit"])
 def test_hanging_lattice_settles(scheme):
     config = lattice_config(scale=2000, scheme=scheme, gravity=(0, -9.81, 0), pins=["top"])
     x, v, dyn, _ = run_lattice(config, 8.0)
@@ -19,7 +19,7 @@ def test_hanging_lattice_settles(scheme):
     assert (x[:, 1] <= 0.3 + 1e-9).all() and x[:, 1].min() < 0.0 + 0.3 * 0.05  # it hangs down
 
 
-@pytest.mark.parametrize("scheme", ["symplectic", "projective", "explicit", "implicit"])
+@pytest.mark.parametrize("scheme", ["symplectic", "explicit", "implicit"])
 def test_free_fall_is_g_t_squared_over_two(scheme):
     config = lattice_config(damping=0.0, scheme=scheme, gravity=(0, 0, -9.81), dt=0.005)
     x, _, _, _ = run_lattice(config, 1.0)
@@ -59,7 +59,7 @@ STIFFNESS_SCALES = [1, 100, 10_000]
 
 @pytest.mark.parametrize("table", sorted(TABLE_1))
 @pytest.mark.parametrize("scale", STIFFNESS_SCALES)
-@pytest.mark.parametrize("scheme", ["symplectic", "projective", "implicit"])
+@pytest.mark.parametrize("scheme", ["symplectic", "implicit"])
 def test_stable_schemes_stay_finite_with_bounded_strain(table, scale, scheme):
     mass, damping, *k = TABLE_1[table]
     config = lattice_config(mass=mass, damping=damping, k=k, scale=scale, scheme=scheme)

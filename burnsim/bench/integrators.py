@@ -108,7 +108,7 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
             explicit = config.integrator.model_copy(update={"scheme": "explicit"})
             bound = stable_step_bound(config.model_copy(update={"integrator": explicit}))
             substeps = auto_substeps(dyn, config.dt, 100_000)
-            for scheme in ("explicit", "symplectic", "implicit", "projective"):
+            for scheme in ("explicit", "symplectic", "implicit"):
                 row = {"set": name, "dt": 1.0 / rate, "scheme": scheme, "reference": by}
                 if scheme == "explicit" and config.dt > bound:
                     rows.append({**row, "note": f"refused (stable below {bound:.2g} s)"})

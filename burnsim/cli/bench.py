@@ -171,7 +171,7 @@ def bench_integrators(
         raise fail(f"--scale = {scale}: allowed range is (0, 1e6]")
     rows = []
     for n in (16, 32):
-        for scheme in ("explicit", "symplectic", "implicit", "projective"):
+        for scheme in ("explicit", "symplectic", "implicit"):
             dt = 1 / 30
             if scheme == "explicit":
                 dt = bench.largest_stable_dt("fig8-paper", scale, "explicit", None, 1 / 30)
@@ -180,8 +180,7 @@ def bench_integrators(
     typer.echo(f"ms per step, Table 1 paper set, springs x{scale:g}, hanging from its top edge")
     typer.echo(bench.format_table(["lattice", "scheme", "dt [s]", "substeps", "ms/step"], rows))
     schemes = [("explicit", "explicit", None), ("symplectic, 1 substep", "symplectic", 1),
-               ("symplectic, auto", "symplectic", None), ("implicit", "implicit", None),
-               ("projective", "projective", None)]
+               ("symplectic, auto", "symplectic", None), ("implicit", "implicit", None)]
     rows = []
     for table in TABLE_1:
         for factor in (1.0, scale):

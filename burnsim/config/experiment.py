@@ -199,7 +199,7 @@ class Experiment(Strict):
         if scheme == "explicit" and self.dt > bound:
             raise ValueError(
                 f"integrator.scheme = explicit is unstable at dt = {self.dt} s for these springs "
-                f"and masses (bound {bound:.3g} s); use symplectic or projective, or a smaller dt")
+                f"and masses (bound {bound:.3g} s); use symplectic or implicit, or a smaller dt")
         substeps = self.integrator.substeps
         if scheme == "symplectic" and substeps is not None and substeps * bound < self.dt:
             needed = math.ceil(self.dt / bound)

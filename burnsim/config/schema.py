@@ -264,19 +264,17 @@ class Lattice(Strict):
 class Integrator(Strict):
     """How the lattice is stepped in time (eqs. 13-15 and stable alternatives)."""
 
-    scheme: Literal["symplectic", "implicit", "projective", "explicit"] = Field(
+    scheme: Literal["symplectic", "implicit", "explicit"] = Field(
         "symplectic",
         description="symplectic: semi-implicit Euler, implicit damping, automatic substeps; "
                     "implicit: linearised backward Euler by CG with a cached LU "
-                    "preconditioner (stable at any step, converged statics); "
-                    "projective: projective dynamics, prefactored; explicit: the paper's")
+                    "preconditioner (stable at any step, converged statics, numerically "
+                    "damped); explicit: the paper's")
     substeps: int | None = Field(
         None, ge=1, le=100_000,
         description="substeps per step [1]; unset = automatic from the stiffness bound")
     max_substeps: int = Field(
         2000, ge=1, le=100_000, description="most automatic substeps per step [1]")
-    iterations: int = Field(
-        10, ge=1, le=1000, description="projective: local/global iterations per step [1]")
     tolerance: float = Field(
         1e-6, gt=0.0, lt=1.0,
         description="implicit: relative residual at which CG stops [1], range (0, 1)")

@@ -12,7 +12,6 @@ from burnsim.run.state import State, initial_state
 from burnsim.shell.implicit import ImplicitSolver
 from burnsim.shell.integrators import (
     Dynamics,
-    ProjectiveSolver,
     auto_substeps,
     explicit_step,
     implicit_step,
@@ -76,9 +75,8 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
     scheme = scheme or physics.scheme
     solver = ls.solver
     if scheme != physics.scheme:
-        solver = (ProjectiveSolver(lattice.springs, len(x)) if scheme == "projective" else
-                  ImplicitSolver(physics.tolerance, physics.max_iterations,
-                                 physics.refactor_after))
+        solver = ImplicitSolver(physics.tolerance, physics.max_iterations,
+                                physics.refactor_after)
     substeps = substeps or physics.substeps or auto_substeps(dyn, config.dt,
                                                              physics.max_substeps)
 
@@ -92,8 +90,6 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
         for _ in range(int(round(seconds / config.dt))):
             if scheme == "explicit":
                 explicit_step(x, v, gravity, dyn, config.dt)
-            elif scheme == "projective":
-                solver.step(x, v, gravity, dyn, config.dt, physics.iterations)
             elif scheme == "implicit":
                 implicit_step(solver, x, v, gravity, dyn, config.dt)
             else:

@@ -171,8 +171,6 @@ def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt:
     dyn.drag_blocks = drag
     if physics.scheme == "explicit":
         explicit_step(ls.positions, ls.velocities, external, dyn, dt)
-    elif physics.scheme == "projective":
-        ls.solver.step(ls.positions, ls.velocities, external, dyn, dt, physics.iterations)
     elif physics.scheme == "implicit":
         implicit_step(ls.solver, ls.positions, ls.velocities, external, dyn, dt)
     else:

@@ -11,15 +11,12 @@ from burnsim.fire.cells import Cells
 from burnsim.fire.particles import Particles
 from burnsim.run.model import Model
 from burnsim.shell.implicit import ImplicitSolver
-from burnsim.shell.integrators import ProjectiveSolver
 from burnsim.shell.lattice import LatticeModel
 
 
-def make_solver(lattice: LatticeModel, count: int) -> ProjectiveSolver | ImplicitSolver | None:
+def make_solver(lattice: LatticeModel, count: int) -> ImplicitSolver | None:
     """The stateful solver of the lattice's scheme, or None for the stateless ones."""
     physics = lattice.physics
-    if physics.scheme == "projective":
-        return ProjectiveSolver(lattice.springs, count)
     if physics.scheme == "implicit":
         return ImplicitSolver(physics.tolerance, physics.max_iterations, physics.refactor_after)
     return None
@@ -42,7 +39,7 @@ class LatticeState:
         heat: (V,) float64 heat received in the last step, eq. (2).
         pyrolysis: (V,) float64 pyrolysis received in the last step, eq. (3).
         rotation: (C,) float64 [rad] the turn D of the last step, eq. (6).
-        solver: the projective or implicit solver (its factorisation), when that
+        solver: the implicit solver (its factorisation), when that
             scheme is used.
     """
 
@@ -57,7 +54,7 @@ class LatticeState:
     pyrolysis: np.ndarray
     rotation: np.ndarray
     curvature: np.ndarray
-    solver: ProjectiveSolver | ImplicitSolver | None
+    solver: ImplicitSolver | None
 
     @classmethod
     def at_rest(cls, lattice: LatticeModel) -> LatticeState:

@@ -31,7 +31,7 @@ only pushed the sheet back after a step would let gravity press a light sheet
 into it by ``g h^2`` every step and flatten a curl by an amount that depends
 on ``h``.
 
-Unlike projective dynamics with a few local/global passes, the step converges
+The step converges
 to the implicit Euler solution, so a static shape (a cantilever's droop, a
 curl held against gravity) is the true equilibrium of the springs.
 """

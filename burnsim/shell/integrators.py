@@ -9,10 +9,6 @@
 - ``implicit``: linearised backward Euler (:mod:`burnsim.shell.implicit`), CG with
   a cached LU preconditioner; stable at any step and converged, so statics
   (droop, a held curl) are the springs' true equilibrium.
-- ``projective``: projective dynamics (local: each spring's nearest length-l0
-  pose; global: one prefactored sparse solve of ``(M / h^2 + L_k) x = rhs``),
-  implicit damping afterwards; the factor is rebuilt only when stiffness or
-  masses drift by more than 10% from those it was built with.
 """
 
 from __future__ import annotations
@@ -22,8 +18,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy import sparse
-from scipy.sparse.linalg import splu
 
 from burnsim.shell.forces import (
     damping_force,
@@ -33,7 +27,6 @@ from burnsim.shell.forces import (
 )
 
 SAFETY = 0.9
-REFACTOR_DRIFT = 0.1
 
 
 @dataclass
@@ -111,12 +104,18 @@ def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
 
 @njit(cache=True, error_model="numpy")
 def _symplectic_substeps(x, v, external, springs, rest_length, stiffness, inverse_mass,
-                         damping_factor, h, substeps, ground):
+                         damping_factor, h, substeps, ground, drag):
     count = x.shape[0]
     half = count // 2
     force = np.empty_like(x)
+    start = v.copy()
     for _ in range(substeps):
         force[:] = external
+        # the outer forces' change with the velocity since the step began, -D (v - v0)
+        for i in range(drag.shape[0]):
+            for a in range(3):
+                for b in range(3):
+                    force[i, a] -= drag[i, a, b] * (v[i, b] - start[i, b])
         for s in range(springs.shape[0]):
             a, b = springs[s, 0], springs[s, 1]
             dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
@@ -147,7 +146,10 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
     """Semi-implicit Euler with implicit damping in ``substeps`` equal substeps, in place:
     per substep ``h``, ``v = (v + h F(x) / m) / (1 + h c / m)``, ``x += h v`` (a compiled
     loop over the substeps and springs: the cost is substeps x springs). The ground
-    plane acts in every substep, so a sheet on a table never sinks into it within a step.
+    plane acts in every substep, so a sheet on a table never sinks into it within a step,
+    and the outer forces follow the velocity through their derivative ``-dF/dv``
+    (``dyn.drag_blocks``, the wind's drag): ``F = F0 - D (v - v0)`` in every substep, so a
+    light sheet in a strong wind does not overshoot.
 
     The position constraints act once, at the end of the step.
     """
@@ -158,7 +160,9 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
                          np.asarray(dyn.rest_length, np.float64),
                          np.asarray(dyn.stiffness, np.float64),
                          np.asarray(dyn.inverse_mass, np.float64), damping, float(h),
-                         int(substeps), -np.inf if dyn.ground is None else float(dyn.ground))
+                         int(substeps), -np.inf if dyn.ground is None else float(dyn.ground),
+                         np.zeros((0, 3, 3)) if dyn.drag_blocks is None
+                         else np.ascontiguousarray(dyn.drag_blocks, np.float64))
     _constrain(x, v, dyn, dt)
 
 
@@ -166,55 +170,3 @@ def implicit_step(solver, x, v, external, dyn: Dynamics, dt: float) -> None:
     """One linearised backward Euler step (``solver``: an ImplicitSolver), in place."""
     solver.step(x, v, external, dyn, dt)
     _constrain(x, v, dyn, dt)
-
-
-class ProjectiveSolver:
-    """Projective dynamics for springs, with a prefactored global matrix."""
-
-    def __init__(self, springs: np.ndarray, count: int):
-        s = len(springs)
-        rows = np.repeat(np.arange(s), 2)
-        self.incidence = sparse.csr_matrix(
-            (np.tile([1.0, -1.0], s), (rows, springs.ravel())), shape=(s, count))
-        self.count = count
-        self.factored_for: tuple[np.ndarray, np.ndarray, float] | None = None
-
-    def _factor(self, dyn: Dynamics, dt: float) -> None:
-        free = dyn.inverse_mass > 0
-        laplacian = (self.incidence.T @ sparse.diags(dyn.stiffness) @ self.incidence).tocsr()
-        system = (sparse.diags(dyn.mass / dt**2) + laplacian).tocsc()
-        self.free = np.flatnonzero(free)
-        self.fixed = np.flatnonzero(~free)
-        self.lu = splu(system[self.free][:, self.free].tocsc())
-        self.coupling = system[self.free][:, self.fixed]
-        self.factored_for = (dyn.stiffness.copy(), dyn.mass.copy(), dt)
-
-    def _stale(self, dyn: Dynamics, dt: float) -> bool:
-        if self.factored_for is None:
-            return True
-        k, m, h = self.factored_for
-        drift_k = np.max(np.abs(dyn.stiffness - k) / np.maximum(k, 1e-300), initial=0.0)
-        drift_m = np.max(np.abs(dyn.mass - m) / m)
-        return h != dt or drift_k > REFACTOR_DRIFT or drift_m > REFACTOR_DRIFT
-
-    def step(self, x, v, external, dyn: Dynamics, dt: float, iterations: int) -> None:
-        """One step of ``iterations`` local/global passes, in place."""
-        if self._stale(dyn, dt):
-            self._factor(dyn, dt)
-        stiffness, mass, _ = self.factored_for
-        inertia = x + dt * v + dt**2 * external / mass[:, None]
-        inertia[self.fixed] = x[self.fixed]
-        x_before = x.copy()
-        target = inertia.copy()
-        momentum = mass[:, None] * inertia / dt**2
-        for _ in range(iterations):
-            delta = self.incidence @ target
-            length = np.linalg.norm(delta, axis=1, keepdims=True)
-            pose = dyn.rest_length[:, None] * delta / np.maximum(length, 1e-300)
-            rhs = momentum + self.incidence.T @ (stiffness[:, None] * pose)
-            rhs_free = rhs[self.free] - self.coupling @ x_before[self.fixed]
-            target[self.free] = self.lu.solve(rhs_free)
-        v[:] = (target - x_before) / dt
-        v /= 1.0 + dt * (dyn.damping * dyn.inverse_mass)[:, None]
-        x[:] = target
-        _constrain(x, v, dyn, dt)

@@ -51,7 +51,7 @@ class Physics:
         stretch_limit: Provot's largest strain or None; stretch_passes: its most passes.
         gravity: (3,) [m/s^2]; ground: plane height [m] or None.
         wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s], drag.
-        scheme, substeps, max_substeps, iterations, tolerance, max_iterations,
+        scheme, substeps, max_substeps, tolerance, max_iterations,
             refactor_after: the integrator.
         model: 'ours', 'melek' or 'both' (see :class:`burnsim.config.Lattice`).
     """
@@ -82,7 +82,6 @@ class Physics:
     scheme: str
     substeps: int | None
     max_substeps: int
-    iterations: int
     tolerance: float
     max_iterations: int
     refactor_after: int
@@ -108,7 +107,7 @@ class Physics:
             gust_period=1.0 if wind is None else wind.gust_period,
             drag=0.0 if wind is None else wind.drag,
             scheme=integ.scheme, substeps=integ.substeps, max_substeps=integ.max_substeps,
-            iterations=integ.iterations, tolerance=integ.tolerance,
+            tolerance=integ.tolerance,
             max_iterations=integ.max_iterations, refactor_after=integ.refactor_after,
             model=spec.model,
         )
