@@ -106,3 +106,28 @@ def test_spring_forces_balance():
         state.lattice.positions.shape)
     force = spring_forces(x, dyn.springs, dyn.rest_length, dyn.stiffness)
     np.testing.assert_allclose(force.sum(axis=0), 0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ["paper", "silk"])
+def test_the_substeps_follow_the_lattice_s_highest_frequency(name):
+    """Power iteration finds the highest frequency of the scene's lattice (sqrt of the largest
+    eigenvalue of M^-1/2 K M^-1/2, by scipy's eigsh) within 5%, below Gershgorin's bound."""
+    from scipy import sparse
+    from scipy.sparse.linalg import eigsh
+
+    from burnsim.config.files import load_experiment
+    from burnsim.shell.implicit import assemble, spring_blocks
+    from burnsim.shell.integrators import UNDERESTIMATE, frequency_bound, highest_frequency
+
+    config = load_experiment(name)
+    _, state, dyn = lattice_scene(config)
+    x = state.lattice.positions
+    stiffness = assemble(spring_blocks(x, dyn.springs, dyn.rest_length, dyn.stiffness),
+                         dyn.springs, np.zeros(len(dyn.mass)), 1.0)
+    free = np.repeat(dyn.inverse_mass > 0, 3)
+    scale = sparse.diags(np.repeat(1.0 / np.sqrt(dyn.mass), 3))
+    system = (scale @ stiffness @ scale)[free][:, free]
+    true = np.sqrt(eigsh(system, k=1, which="LA", return_eigenvectors=False)[0])
+    estimate = highest_frequency(x, dyn)
+    assert estimate / UNDERESTIMATE == pytest.approx(true, rel=0.05)
+    assert true < estimate <= frequency_bound(dyn)

@@ -77,8 +77,7 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
     if scheme != physics.scheme:
         solver = ImplicitSolver(physics.tolerance, physics.max_iterations,
                                 physics.refactor_after)
-    substeps = substeps or physics.substeps or auto_substeps(dyn, config.dt,
-                                                             physics.max_substeps)
+    fixed = substeps or physics.substeps
 
     def total():
         length = np.linalg.norm(x[dyn.springs[:, 1]] - x[dyn.springs[:, 0]], axis=1)
@@ -92,7 +91,8 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
                 explicit_step(x, v, gravity, dyn, config.dt)
             elif scheme == "implicit":
                 implicit_step(solver, x, v, gravity, dyn, config.dt)
-            else:
-                symplectic_step(x, v, gravity, dyn, config.dt, substeps)
+            else:  # as in a scene: the substeps follow the lattice's frequency, step by step
+                symplectic_step(x, v, gravity, dyn, config.dt, fixed or auto_substeps(
+                    dyn, config.dt, physics.max_substeps, x))
             energy.append(total())
     return x, v, dyn, np.array(energy)

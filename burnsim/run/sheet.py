@@ -174,7 +174,8 @@ def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt:
     elif physics.scheme == "implicit":
         implicit_step(ls.solver, ls.positions, ls.velocities, external, dyn, dt)
     else:
-        substeps = physics.substeps or auto_substeps(dyn, dt, physics.max_substeps)
+        substeps = physics.substeps or auto_substeps(dyn, dt, physics.max_substeps,
+                                                     ls.positions)
         symplectic_step(ls.positions, ls.velocities, external, dyn, dt, substeps)
 
 

@@ -27,6 +27,11 @@ from burnsim.shell.forces import (
 )
 
 SAFETY = 0.9
+#: Power iterations of :func:`highest_frequency`, and the factor its estimate is raised by
+#: (it converges from below: on the scenes' lattices 30 iterations come within 2%; the rest
+#: is room for the frequency to rise within a step as the springs turn and stretch).
+POWER_ITERATIONS = 30
+UNDERESTIMATE = 1.25
 
 
 @dataclass
@@ -69,12 +74,50 @@ def stiffness_per_vertex(dyn: Dynamics) -> np.ndarray:
             + np.bincount(dyn.springs[:, 1], weights=dyn.stiffness, minlength=count))
 
 
-def auto_substeps(dyn: Dynamics, dt: float, most: int) -> int:
-    """Substeps that keep ``h < SAFETY * 2 / sqrt(2 sum(k) / m)`` at every free vertex."""
+def frequency_bound(dyn: Dynamics) -> float:
+    """An upper bound of the lattice's highest angular frequency [rad/s]:
+    ``max sqrt(2 sum(k) / m)`` over the free vertices (Gershgorin's)."""
     free = dyn.inverse_mass > 0
-    if not free.any():
+    return float(np.sqrt(2.0 * stiffness_per_vertex(dyn)[free] * dyn.inverse_mass[free]).max())
+
+
+def highest_frequency(x: np.ndarray, dyn: Dynamics) -> float:
+    """The lattice's highest angular frequency [rad/s] at positions ``x`` (V, 3) [m]:
+    ``sqrt(lambda_max)`` of ``M^-1/2 K M^-1/2`` over the free vertices (``K`` the springs'
+    stiffness there, :func:`burnsim.shell.implicit.spring_blocks`), by POWER_ITERATIONS
+    power iterations from a fixed broadband start. The Rayleigh quotient converges from
+    below, so the estimate is raised by UNDERESTIMATE, and never exceeds
+    :func:`frequency_bound`."""
+    from burnsim.shell.implicit import apply_stiffness, spring_blocks
+
+    blocks = spring_blocks(x, dyn.springs, dyn.rest_length, dyn.stiffness)
+    scale = np.sqrt(dyn.inverse_mass)[:, None]  # zero at pinned vertices
+    index = np.arange(x.size, dtype=np.float64).reshape(x.shape)
+    vector = np.cos(2.399963 * index) * scale
+    largest = 0.0
+    for _ in range(POWER_ITERATIONS):
+        image = scale * apply_stiffness(blocks, dyn.springs, scale * vector)
+        norm = float(np.linalg.norm(vector))
+        if norm == 0.0:
+            return 0.0
+        largest = float(np.sum(vector * image)) / norm**2
+        vector = image / max(float(np.linalg.norm(image)), 1e-300)
+    return min(UNDERESTIMATE * math.sqrt(max(largest, 0.0)), frequency_bound(dyn))
+
+
+def auto_substeps(dyn: Dynamics, dt: float, most: int, x: np.ndarray | None = None) -> int:
+    """Substeps that keep ``h omega < 2 SAFETY``: ``omega`` the lattice's highest frequency
+    at positions ``x`` (:func:`highest_frequency`), or its upper bound
+    (:func:`frequency_bound`) when ``x`` is not given, and at least the outer forces' drag
+    rate ``D / m``."""
+    if not (dyn.inverse_mass > 0).any():
         return 1
-    omega = np.sqrt(2.0 * stiffness_per_vertex(dyn)[free] * dyn.inverse_mass[free]).max()
+    omega = frequency_bound(dyn) if x is None else highest_frequency(x, dyn)
+    if dyn.drag_blocks is not None:
+        # the drag taken explicitly in each substep needs h D / m < 2 too (trace D >= its
+        # largest eigenvalue: D is positive semi-definite)
+        rate = np.trace(dyn.drag_blocks, axis1=1, axis2=2) * dyn.inverse_mass
+        omega = max(omega, float(rate.max()))
     return int(min(most, max(1, math.ceil(dt * omega / (2.0 * SAFETY)))))
 
 
@@ -102,7 +145,7 @@ def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
     _constrain(x, v, dyn, dt)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=True)
 def _symplectic_substeps(x, v, external, springs, rest_length, stiffness, inverse_mass,
                          damping_factor, h, substeps, ground, drag):
     count = x.shape[0]
