@@ -127,3 +127,22 @@ def test_every_experiment_records_a_file_that_verifies(name, tmp_path):
     done = subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True,
                           timeout=120, env=dict(os.environ, CI="1"))
     assert done.returncode == 0, done.stderr
+
+
+@pytest.mark.parametrize("name", ["paper", "cloth", "hard-paper", "silk", "curtain",
+                                  "melek-vs-ours"])
+def test_no_recorded_frame_shows_the_sheet_through_itself(name, tmp_path):
+    """Every frame of a reduced run's recording, read back: no edge of the sheet's mesh
+    crosses a triangle of it (a fold into itself, a flap rolled into the sheet). Melek's
+    chain of rigid folds, which tears, is the baseline and is not held to it."""
+    from burnsim.recording.reader import open_store, read_sheet_meshes
+    from burnsim.shell.geometry import crossings, mesh_edges
+
+    config = load_experiment(name, REDUCED + ["recording.frame_rate=5"], steps=240)
+    path = tmp_path / f"{name}.rrd"
+    simulate(config, recorder=RerunRecorder(path, config))
+    entity = "/ours/sheet/mesh" if config.lattice.model == "both" else "/sheet/mesh"
+    frames = list(read_sheet_meshes(open_store(path), entity))
+    assert len(frames) >= 40
+    for step, positions, triangles in frames:
+        assert len(crossings(positions, triangles, mesh_edges(triangles))) == 0, step

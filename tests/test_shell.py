@@ -169,3 +169,24 @@ def test_inverted_couples_counts_faces_that_swapped_sides_and_nothing_else():
     layers[0, 4, 0], layers[1, 4, 0] = layers[1, 4, 0].copy(), layers[0, 4, 0].copy()
     state.lattice.positions = layers.reshape(-1, 3)
     assert inverted_couples(pinned, state) == 1
+
+
+def test_crossings_find_a_sheet_folded_through_itself_and_nothing_else():
+    """A flat sheet and one rolled 0.9 of a turn: no crossing; the right half folded back
+    over the left in a wave that passes through it: crossings."""
+    from burnsim.shell.geometry import crossings, mesh_edges, mid_triangles
+
+    n = 8
+    triangles = mid_triangles(n, n)
+    edges = mesh_edges(triangles)
+    x, y = np.meshgrid(np.linspace(0, SIDE, n + 1), np.linspace(0, SIDE, n + 1))
+    flat = np.stack([x, y, np.zeros_like(x)], -1).reshape(-1, 3)
+    assert len(crossings(flat, triangles, edges)) == 0
+    turn = 2 * np.pi * 0.9 * x / SIDE
+    rolled = np.stack([0.05 * np.cos(turn), y, 0.05 * np.sin(turn)], -1).reshape(-1, 3)
+    assert len(crossings(rolled, triangles, edges)) == 0
+    back = x > SIDE / 2
+    folded = np.stack([np.where(back, SIDE - x, x), y,
+                       np.where(back, 0.02 * np.sin(4 * np.pi * (x - SIDE / 2) / SIDE), 0.0)],
+                      -1).reshape(-1, 3)
+    assert len(crossings(folded, triangles, edges)) > 0

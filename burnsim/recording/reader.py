@@ -153,6 +153,22 @@ def read_frames(store) -> tuple[np.ndarray, np.ndarray]:
     return steps[order], times[order]
 
 
+def read_sheet_meshes(store, entity: str = "/sheet/mesh"):
+    """The recorded sheet mesh, frame by frame: ``(step, positions (P, 3) float64 [m],
+    triangles (T, 3) int64)`` for every frame that logged its positions, in step order,
+    with the triangles last logged at or before it (they are logged when holes open)."""
+    table = _table(store, "step", entity)
+    positions = table.column(f"{entity}:Mesh3D:vertex_positions").to_pylist()
+    triangles = table.column(f"{entity}:Mesh3D:triangle_indices").to_pylist()
+    steps = table.column("step").to_pylist()
+    latest = None
+    for k in np.argsort(steps, kind="stable"):
+        if triangles[k]:
+            latest = np.asarray(triangles[k], dtype=np.int64)
+        if positions[k] and latest is not None:
+            yield int(steps[k]), np.asarray(positions[k], dtype=np.float64), latest
+
+
 @dataclass
 class RecordingSummary:
     """What ``burnsim inspect`` prints."""
