@@ -134,7 +134,8 @@ def test_every_experiment_records_a_file_that_verifies(name, tmp_path):
 def test_no_recorded_frame_shows_the_sheet_through_itself(name, tmp_path):
     """Every frame of a reduced run's recording, read back: no edge of the sheet's mesh
     crosses a triangle of it (a fold into itself, a flap rolled into the sheet). Melek's
-    chain of rigid folds, which tears, is the baseline and is not held to it."""
+    chain of rigid folds, which tears, is the baseline and is not held to it. The runs end
+    at 8 s: paper's full run rolls its flaps through the sheet from about 11 s (README)."""
     from burnsim.recording.reader import open_store, read_sheet_meshes
     from burnsim.shell.geometry import crossings, mesh_edges
 
