@@ -12,9 +12,10 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, error_model="numpy")
-def _spring_forces(x, springs, rest_length, stiffness):
-    force = np.zeros_like(x)
+@njit(cache=True, error_model="numpy", fastmath=True)
+def add_spring_forces(x, springs, rest_length, stiffness, force):
+    """Add the Hooke springs' forces ``k (l - l0) e`` (S springs) to ``force`` (V, 3) [N] in
+    place: a compiled loop, also called from the integrators' compiled substeps."""
     for s in range(springs.shape[0]):
         a, b = springs[s, 0], springs[s, 1]
         dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
@@ -26,7 +27,6 @@ def _spring_forces(x, springs, rest_length, stiffness):
         force[b, 0] -= pull * dx
         force[b, 1] -= pull * dy
         force[b, 2] -= pull * dz
-    return force
 
 
 def spring_forces(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray,
@@ -35,8 +35,10 @@ def spring_forces(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray,
 
     ``rest_length`` (S,) [m], ``stiffness`` (S,) [N/m]. A compiled loop over the springs.
     """
-    return _spring_forces(x, springs, np.asarray(rest_length, dtype=np.float64),
-                          np.asarray(stiffness, dtype=np.float64))
+    force = np.zeros_like(x, dtype=np.float64)
+    add_spring_forces(x, springs, np.asarray(rest_length, dtype=np.float64),
+                      np.asarray(stiffness, dtype=np.float64), force)
+    return force
 
 
 def spring_strain(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray) -> np.ndarray:

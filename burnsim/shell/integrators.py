@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from burnsim.shell.forces import (
+    add_spring_forces,
     damping_force,
     ground_contact,
     limit_stretch,
@@ -159,17 +160,7 @@ def _symplectic_substeps(x, v, external, springs, rest_length, stiffness, invers
             for a in range(3):
                 for b in range(3):
                     force[i, a] -= drag[i, a, b] * (v[i, b] - start[i, b])
-        for s in range(springs.shape[0]):
-            a, b = springs[s, 0], springs[s, 1]
-            dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
-            length = math.sqrt(dx * dx + dy * dy + dz * dz)
-            pull = stiffness[s] * (length - rest_length[s]) / max(length, 1e-300)
-            force[a, 0] += pull * dx
-            force[a, 1] += pull * dy
-            force[a, 2] += pull * dz
-            force[b, 0] -= pull * dx
-            force[b, 1] -= pull * dy
-            force[b, 2] -= pull * dz
+        add_spring_forces(x, springs, rest_length, stiffness, force)
         for i in range(count):
             scale = h * inverse_mass[i]
             for axis in range(3):
