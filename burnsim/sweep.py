@@ -151,7 +151,8 @@ def swept_seed(point: dict[str, str], seed: int) -> int:
     return value
 
 
-#: In a worker process: whether it runs a variant now (None outside a worker).
+#: In a worker process: whether it runs a variant now, and a second item once it has been
+#: stopped (None outside a worker).
 _worker_running: list[bool] | None = None
 
 
@@ -162,6 +163,7 @@ def _stop_worker(signum, frame) -> None:
     cut a recording's closing short."""
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     if _worker_running is not None and _worker_running[0]:
+        _worker_running.append(True)  # stopped: a worker never starts another run
         raise KeyboardInterrupt
     os._exit(0)
 
@@ -185,6 +187,8 @@ def run_variant(variant: Variant) -> Row:
     row = Row(variant)
     recorder = None
     if _worker_running is not None:
+        if len(_worker_running) > 1:  # this worker was stopped while it started a run:
+            os._exit(0)  # the next one queued to it is not begun
         _worker_running[0] = True
     try:
         config = variant.load()

@@ -180,11 +180,11 @@ def test_sigterm_stops_the_workers_and_writes_the_finished_rows(tmp_path):
 
     sweep_process = subprocess.Popen(
         [sys.executable, "-m", "burnsim.cli", "sweep", "spread-circle", "--grid",
-         "sheet.cells=256,257,512,513,514,515", "--grid", "dt=0.01", "--out", str(tmp_path),
+         "sheet.cells=256,257,1024,1025,1026,1027", "--grid", "dt=0.01", "--out", str(tmp_path),
          "--workers", "2"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ, CI="1"),
         start_new_session=True)
-    for line in sweep_process.stderr:  # two runs have finished: the 512s are running
+    for line in sweep_process.stderr:  # two runs have finished: the 1024s are running
         if line.startswith("run 2/6 done"):
             time.sleep(1.0)
             sweep_process.send_signal(signal.SIGTERM)
