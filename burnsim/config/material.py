@@ -33,14 +33,14 @@ DERIVED = ("mass", "Cdamping", "Kstructure", "Kshear", "Kflex", "thickness")
 
 def lattice_values(material: dict[str, Any], side: float) -> dict[str, float]:
     """The lattice fields (:data:`DERIVED`) of a sheet of ``side`` [m] of ``material``
-    (a dict of :class:`ShellMaterial`'s fields, validated)."""
-    rs, rsh, rf = material.get("spring_ratio", (1.0, 1.0, 1.0))
+    (:class:`ShellMaterial`'s fields, validated, defaults filled in)."""
+    rs, rsh, rf = material["spring_ratio"]
     springs = 0.5 * material["stretch_stiffness"]
     norm = rs + rsh + 4.0 * rf
     mass = material["areal_density"] * side * side
     return {
         "mass": mass,
-        "Cdamping": material.get("damping_rate", 0.0) * mass,
+        "Cdamping": material["damping_rate"] * mass,
         "Kstructure": springs * rs / norm,
         "Kshear": springs * rsh / norm,
         "Kflex": springs * rf / norm,

@@ -33,6 +33,9 @@ SAFETY = 0.9
 #: is room for the frequency to rise within a step as the springs turn and stretch).
 POWER_ITERATIONS = 30
 UNDERESTIMATE = 1.25
+#: The power iteration's start, cos(GOLDEN_ANGLE k) over the flat DOF index k: a fixed
+#: vector with a share of every mode (the golden angle [rad] repeats no period).
+GOLDEN_ANGLE = math.pi * (3.0 - math.sqrt(5.0))
 
 
 @dataclass
@@ -94,7 +97,7 @@ def highest_frequency(x: np.ndarray, dyn: Dynamics) -> float:
     blocks = spring_blocks(x, dyn.springs, dyn.rest_length, dyn.stiffness)
     scale = np.sqrt(dyn.inverse_mass)[:, None]  # zero at pinned vertices
     index = np.arange(x.size, dtype=np.float64).reshape(x.shape)
-    vector = np.cos(2.399963 * index) * scale
+    vector = np.cos(GOLDEN_ANGLE * index) * scale
     largest = 0.0
     for _ in range(POWER_ITERATIONS):
         image = scale * apply_stiffness(blocks, dyn.springs, scale * vector)
