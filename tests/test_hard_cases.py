@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from burnsim.cli import app
-from burnsim.config.files import load_experiment
+from burnsim.config.files import apply_override, load_experiment, load_raw, parse_override, validate
 from burnsim.run.simulate import simulate
 
 SMALL = ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8"]
@@ -42,6 +42,7 @@ RUNS = {
     "Table 1's heaviest sheet": ("paper", ["lattice.material.areal_density=1.161"], 60),
     "a very light sheet": ("paper", ["lattice.material.areal_density=1e-4",
                                      "integrator.max_substeps=100000"], 60),
+    # (implicit: without paper's self-contact, which acts in the symplectic substeps)
     "springs 10,000x Table 1": ("paper", ["lattice.material.stretch_stiffness=6e6",
                                           "integrator.scheme=implicit"], 30),
     "dt = 1e-4 s": ("paper", ["dt=1e-4"], 30),
@@ -62,8 +63,16 @@ REFUSED = {
 @pytest.mark.parametrize("case", list(RUNS))
 def test_hard_case_ends_finite_and_bounded(case):
     name, overrides, steps = RUNS[case]
-    config = load_experiment(name, [*SMALL, *overrides] if name == "paper" else overrides,
-                             steps=steps)
+    overrides = [*SMALL, *overrides] if name == "paper" else overrides
+    if "integrator.scheme=implicit" in overrides:
+        raw, _ = load_raw(name)
+        raw["lattice"].pop("self_contact", None)
+        for override in overrides:
+            apply_override(raw, *parse_override(override))
+        raw.pop("duration", None)
+        config = validate({**raw, "steps": steps}, name)
+    else:
+        config = load_experiment(name, overrides, steps=steps)
     result = simulate(config)
     final = result.final_metrics()
     assert all(np.isfinite(v) for v in final.values()), final

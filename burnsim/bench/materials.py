@@ -83,6 +83,10 @@ def sheet_config(name: str, pins: list[str], seconds: float, side: float | None 
     raw["integrator"]["max_substeps"] = 100_000
     if scheme is not None:
         raw["integrator"]["scheme"] = scheme
+        if scheme != "symplectic":
+            # self-contact acts in symplectic substeps only; a held, swinging or hanging
+            # sheet never meets itself
+            lattice.pop("self_contact", None)
     if substeps is not None:
         raw["integrator"]["substeps"] = substeps
     return validate(raw, f"{name}, held by {', '.join(pins)}")

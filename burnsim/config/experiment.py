@@ -214,6 +214,10 @@ class Experiment(Strict):
                     f"integrator: these springs need {needed} symplectic substeps per step, "
                     f"more than integrator.max_substeps = {self.integrator.max_substeps}; "
                     "raise integrator.max_substeps, use scheme = implicit, or a smaller dt")
+        if lattice.self_contact is not None and scheme != "symplectic":
+            raise ValueError(
+                f"lattice.self_contact acts in the substeps of integrator.scheme = symplectic, "
+                f"not {scheme}; use scheme = \"symplectic\", or leave self_contact unset")
 
     @property
     def total_steps(self) -> int:

@@ -222,6 +222,13 @@ class Lattice(Strict):
         None, gt=0.0, le=1e6,
         description="largest rest curvature the charring can give [1/m] (a material that "
                     "curls no tighter than a radius of 1 / max_curvature); unbounded if unset")
+    self_contact: float | None = Field(
+        None, ge=0.71, le=4.0,
+        description="distance the sheet keeps from itself where it meets itself (a flap "
+                    "curling onto the sheet, a fold), in lattice spacings [1], range "
+                    "[0.71, 4]: below 1/sqrt(2) of a spacing a couple can slip through a "
+                    "flat cell of four others; unset = no self-contact (the sheet may pass "
+                    "through itself)")
     Ct: float = Field(1.0, ge=0.0, le=1e9, description="heat coefficient, eq. (2) [1]")
     dmin: float = Field(
         0.005, gt=0.0, le=10.0,

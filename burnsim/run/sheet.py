@@ -14,7 +14,7 @@ from burnsim.fire import heat, particles, spread
 from burnsim.run.metrics import LIVE_SPRING
 from burnsim.run.model import Model
 from burnsim.run.state import LatticeState, State
-from burnsim.shell import deformation, ffd, forces, materials, melek
+from burnsim.shell import contact, deformation, ffd, forces, materials, melek
 from burnsim.shell.integrators import (
     Dynamics,
     auto_substeps,
@@ -162,6 +162,14 @@ def dynamics(lattice: LatticeModel, ls: LatticeState) -> Dynamics:
                     live_springs=ls.spring_weight >= LIVE_SPRING)
 
 
+def touching_candidates(lattice: LatticeModel, ls: LatticeState) -> np.ndarray:
+    """The couple pairs (K, 2) that may touch in this step (:mod:`burnsim.shell.contact`)."""
+    couples = lattice.couples
+    mid = 0.5 * (ls.positions[:couples] + ls.positions[couples:])
+    rest_mid = 0.5 * (lattice.rest[:couples] + lattice.rest[couples:])
+    return contact.candidate_pairs(mid, rest_mid, lattice.physics.contact_distance)
+
+
 def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt: float,
               drag: np.ndarray | None = None) -> None:
     """Advance positions and velocities by ``dt`` with the configured scheme; ``drag``
@@ -169,6 +177,9 @@ def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt:
     physics = lattice.physics
     dyn = dynamics(lattice, ls)
     dyn.drag_blocks = drag
+    if physics.contact_distance is not None:
+        dyn.contact_pairs = touching_candidates(lattice, ls)
+        dyn.contact_distance = physics.contact_distance
     if physics.scheme == "explicit":
         explicit_step(ls.positions, ls.velocities, external, dyn, dt)
     elif physics.scheme == "implicit":

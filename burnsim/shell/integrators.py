@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from burnsim.shell.contact import separate_couples
 from burnsim.shell.forces import (
     add_spring_forces,
     damping_force,
@@ -56,6 +57,9 @@ class Dynamics:
             holds them only; burnt springs are gone, not constraints).
         drag_blocks: (V, 3, 3) [kg/s] ``-dF/dv`` of the outer forces (the wind's drag),
             taken into the step by the implicit scheme; None if there is none.
+        contact_pairs: (K, 2) int64 couples that may touch within the step
+            (:mod:`burnsim.shell.contact`), held ``contact_distance`` [m] apart in every
+            symplectic substep; None without self-contact.
     """
 
     mass: np.ndarray
@@ -69,6 +73,8 @@ class Dynamics:
     stretch_passes: int = 4
     live_springs: np.ndarray | None = None
     drag_blocks: np.ndarray | None = None
+    contact_pairs: np.ndarray | None = None
+    contact_distance: float = 0.0
 
 
 def stiffness_per_vertex(dyn: Dynamics) -> np.ndarray:
@@ -151,7 +157,8 @@ def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
 
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _symplectic_substeps(x, v, external, springs, rest_length, stiffness, inverse_mass,
-                         damping_factor, h, substeps, ground, drag):
+                         damping_factor, h, substeps, ground, drag, contact_pairs,
+                         contact_distance, contact_rate):
     count = x.shape[0]
     half = count // 2
     force = np.empty_like(x)
@@ -168,6 +175,11 @@ def _symplectic_substeps(x, v, external, springs, rest_length, stiffness, invers
             scale = h * inverse_mass[i]
             for axis in range(3):
                 v[i, axis] = (v[i, axis] + scale * force[i, axis]) * damping_factor[i]
+        if contact_pairs.shape[0]:
+            separate_couples(x, v, inverse_mass, contact_pairs, contact_distance,
+                             contact_rate)
+        for i in range(count):
+            for axis in range(3):
                 x[i, axis] += h * v[i, axis]
         # The table pushes every couple that reaches below it back up as a whole (its
         # faces keep their distance) and stops its fall, in every substep.
@@ -186,7 +198,9 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
     plane acts in every substep, so a sheet on a table never sinks into it within a step,
     and the outer forces follow the velocity through their derivative ``-dF/dv``
     (``dyn.drag_blocks``, the wind's drag): ``F = F0 - D (v - v0)`` in every substep, so a
-    light sheet in a strong wind does not overshoot.
+    light sheet in a strong wind does not overshoot. Where the sheet meets itself
+    (``dyn.contact_pairs``), every substep stops the couples' approach
+    (:func:`burnsim.shell.contact.separate_couples`).
 
     The position constraints act once, at the end of the step.
     """
@@ -199,7 +213,10 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
                          np.asarray(dyn.inverse_mass, np.float64), damping, float(h),
                          int(substeps), -np.inf if dyn.ground is None else float(dyn.ground),
                          np.zeros((0, 3, 3)) if dyn.drag_blocks is None
-                         else np.ascontiguousarray(dyn.drag_blocks, np.float64))
+                         else np.ascontiguousarray(dyn.drag_blocks, np.float64),
+                         np.zeros((0, 2), np.int64) if dyn.contact_pairs is None
+                         else np.ascontiguousarray(dyn.contact_pairs, np.int64),
+                         float(dyn.contact_distance), 1.0 / dt)
     _constrain(x, v, dyn, dt)
 
 

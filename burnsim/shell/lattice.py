@@ -39,6 +39,8 @@ class Physics:
     Attributes:
         alpha, beta: eq. (6) coefficients [face strain per unit heat / pyrolysis].
         max_curvature: largest rest curvature [1/m], or None.
+        contact_distance: distance the couples keep where the sheet meets itself [m]
+            (:mod:`burnsim.shell.contact`), or None for no self-contact.
         Ct, dmin: eq. (2); ``dmin`` also guards eq. (3) [m].
         Cp: eq. (3).
         damping_rate: ``Cdamping / mass`` [1/s]; a vertex of mass m has ``c = m * rate``.
@@ -59,6 +61,7 @@ class Physics:
     alpha: float
     beta: float
     max_curvature: float | None
+    contact_distance: float | None
     Ct: float
     dmin: float
     Cp: float
@@ -92,7 +95,10 @@ class Physics:
         spec, env, integ = config.lattice, config.environment, config.integrator
         wind = env.wind
         return cls(
-            alpha=spec.alpha, beta=spec.beta, max_curvature=spec.max_curvature, Ct=spec.Ct,
+            alpha=spec.alpha, beta=spec.beta, max_curvature=spec.max_curvature,
+            contact_distance=None if spec.self_contact is None else spec.self_contact * min(
+                config.sheet.side / spec.nx, config.sheet.side / spec.ny),
+            Ct=spec.Ct,
             dmin=spec.dmin, Cp=spec.Cp,
             damping_rate=spec.Cdamping / spec.mass, thickness=spec.thickness,
             heat_source=spec.heat_source, flame_height=spec.flame_height,
