@@ -26,8 +26,16 @@ PAPER = ["sheet.cells=32"]  # the lattice as in the scene (17 x 17 x 2); coarser
 
 
 @pytest.fixture(scope="module")
-def paper():
-    return simulate(load_experiment("paper", PAPER))
+def paper_recording(tmp_path_factory):
+    """The paper scene's full run (coarser cells), recorded at 2 frames per second."""
+    config = load_experiment("paper", PAPER + ["recording.frame_rate=2"])
+    path = tmp_path_factory.mktemp("paper") / "paper.rrd"
+    return simulate(config, recorder=RerunRecorder(path, config)), path
+
+
+@pytest.fixture(scope="module")
+def paper(paper_recording):
+    return paper_recording[0]
 
 
 def lift_at(result, seconds):
@@ -134,16 +142,27 @@ def test_every_experiment_records_a_file_that_verifies(name, tmp_path):
 def test_no_recorded_frame_shows_the_sheet_through_itself(name, tmp_path):
     """Every frame of a reduced run's recording, read back: no edge of the sheet's mesh
     crosses a triangle of it (a fold into itself, a flap rolled into the sheet). Melek's
-    chain of rigid folds, which tears, is the baseline and is not held to it. The runs end
-    at 8 s: paper's full run rolls its flaps through the sheet from about 11 s (README)."""
-    from burnsim.recording.reader import open_store, read_sheet_meshes
-    from burnsim.shell.geometry import crossings, mesh_edges
-
+    chain of rigid folds, which tears, is the baseline and is not held to it."""
     config = load_experiment(name, REDUCED + ["recording.frame_rate=5"], steps=240)
     path = tmp_path / f"{name}.rrd"
     simulate(config, recorder=RerunRecorder(path, config))
     entity = "/ours/sheet/mesh" if config.lattice.model == "both" else "/sheet/mesh"
-    frames = list(read_sheet_meshes(open_store(path), entity))
-    assert len(frames) >= 40
-    for step, positions, triangles in frames:
+    assert_never_through_itself(path, entity, frames=40)
+
+
+def assert_never_through_itself(path, entity, frames):
+    from burnsim.recording.reader import open_store, read_sheet_meshes
+    from burnsim.shell.geometry import crossings, mesh_edges
+
+    found = list(read_sheet_meshes(open_store(path), entity))
+    assert len(found) >= frames
+    for step, positions, triangles in found:
         assert len(crossings(positions, triangles, mesh_edges(triangles))) == 0, step
+
+
+def test_paper_rolls_onto_itself_not_through_itself(paper_recording):
+    """The full run at the scene's lattice: its flaps roll over onto the sheet from about
+    10 s, and self-contact (lattice.self_contact) keeps them on it to the end."""
+    result, path = paper_recording
+    assert result.config.lattice.self_contact is not None
+    assert_never_through_itself(path, "/sheet/mesh", frames=60)
