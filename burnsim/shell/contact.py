@@ -60,37 +60,38 @@ def separate_couples(x, v, inverse_mass, pairs, distance, rate):
     half = x.shape[0] // 2
     for p in range(pairs.shape[0]):
         a, b = pairs[p, 0], pairs[p, 1]
-        ia, ib = a + half, b + half
-        if (inverse_mass[a] == 0.0 or inverse_mass[ia] == 0.0) and (
-                inverse_mass[b] == 0.0 or inverse_mass[ib] == 0.0):
+        # a couple's inverse mass 1 / (m_bottom + m_top), 0 where either vertex is held
+        free_a = inverse_mass[a] * inverse_mass[a + half]
+        free_b = inverse_mass[b] * inverse_mass[b + half]
+        inverse_a = free_a / (inverse_mass[a] + inverse_mass[a + half]) if free_a else 0.0
+        inverse_b = free_b / (inverse_mass[b] + inverse_mass[b + half]) if free_b else 0.0
+        if inverse_a + inverse_b == 0.0:
             continue
-        gap = np.empty(3)
-        for axis in range(3):
-            gap[axis] = 0.5 * (x[b, axis] + x[ib, axis] - x[a, axis] - x[ia, axis])
-        length = math.sqrt(gap[0] ** 2 + gap[1] ** 2 + gap[2] ** 2)
+        gx = 0.5 * (x[b, 0] + x[b + half, 0] - x[a, 0] - x[a + half, 0])
+        gy = 0.5 * (x[b, 1] + x[b + half, 1] - x[a, 1] - x[a + half, 1])
+        gz = 0.5 * (x[b, 2] + x[b + half, 2] - x[a, 2] - x[a + half, 2])
+        length = math.sqrt(gx * gx + gy * gy + gz * gz)
         if length >= distance or length == 0.0:
             continue
-        # couple masses m = m_bottom + m_top, centre-of-mass velocities
-        free_a = inverse_mass[a] > 0.0 and inverse_mass[ia] > 0.0
-        free_b = inverse_mass[b] > 0.0 and inverse_mass[ib] > 0.0
-        mass_a = 1.0 / inverse_mass[a] + 1.0 / inverse_mass[ia] if free_a else math.inf
-        mass_b = 1.0 / inverse_mass[b] + 1.0 / inverse_mass[ib] if free_b else math.inf
+        nx, ny, nz = gx / length, gy / length, gz / length
+        # the centre-of-mass velocities' speed apart, (m_b v_b + m_t v_t) / (m_b + m_t)
         parting = 0.0
-        for axis in range(3):
-            va = (v[a, axis] / inverse_mass[a] + v[ia, axis] / inverse_mass[ia]) / mass_a \
-                if free_a else 0.0
-            vb = (v[b, axis] / inverse_mass[b] + v[ib, axis] / inverse_mass[ib]) / mass_b \
-                if free_b else 0.0
-            parting += (vb - va) * gap[axis] / length
+        for side, inverse, sign in ((a, inverse_a, -1.0), (b, inverse_b, 1.0)):
+            if inverse > 0.0:
+                top = side + half
+                weight_bottom = inverse / inverse_mass[side]
+                weight_top = inverse / inverse_mass[top]
+                parting += sign * (
+                    nx * (weight_bottom * v[side, 0] + weight_top * v[top, 0])
+                    + ny * (weight_bottom * v[side, 1] + weight_top * v[top, 1])
+                    + nz * (weight_bottom * v[side, 2] + weight_top * v[top, 2]))
         wanted = (distance - length) * rate
         if parting >= wanted:
             continue
-        impulse = (wanted - parting) / (1.0 / mass_a + 1.0 / mass_b)
-        for axis in range(3):
-            kick = impulse * gap[axis] / length
-            if free_a:
-                v[a, axis] -= kick / mass_a
-                v[ia, axis] -= kick / mass_a
-            if free_b:
-                v[b, axis] += kick / mass_b
-                v[ib, axis] += kick / mass_b
+        impulse = (wanted - parting) / (inverse_a + inverse_b)
+        for side, inverse, sign in ((a, inverse_a, -1.0), (b, inverse_b, 1.0)):
+            kick = sign * impulse * inverse
+            for vertex in (side, side + half):
+                v[vertex, 0] += kick * nx
+                v[vertex, 1] += kick * ny
+                v[vertex, 2] += kick * nz
