@@ -89,8 +89,7 @@ def test_a_30_cm_cloth_hangs_from_its_clamp_and_card_stands_out(rows):
 
 
 def test_corner_held_cloth_sags_and_silk_hardly_stretches(rows):
-    # 2.99 cm on the scene's lattice
-    assert rows["cloth"]["corner_sag"] >= 0.029
+    assert rows["cloth"]["corner_sag"] >= 0.03
     assert rows["silk"]["hung_stretch"] < 0.03
 
 

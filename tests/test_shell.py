@@ -23,12 +23,15 @@ def tip_droop(k: float, n: int = 16) -> float:
 
 
 def test_cantilever_droops_as_the_bending_stiffness_says():
-    """Clamped along one edge under its weight: tip droop ``q l^4 / (8 B)`` (small droop)."""
+    """Clamped along one edge under its weight: tip droop ``q l^4 / (8 B)`` (small droop),
+    approached at first order in the spacing (the clamp and the free edge are a cell wide:
+    20% over on 16^2, half that on 32^2)."""
     droops = {}
     for k in (50.0, 500.0):
         expected = AREAL_MASS * 9.81 * SIDE**4 / (8 * bending_stiffness(k, k, k, THICKNESS))
-        droops[k] = tip_droop(k)
-        assert droops[k] == pytest.approx(expected, rel=0.2)
+        coarse, fine = (tip_droop(k, n) / expected - 1.0 for n in (16, 32))
+        assert 0.0 < fine < 0.6 * coarse < 0.15
+        droops[k] = (1.0 + fine) * expected
     assert droops[500.0] <= 0.5 * droops[50.0]  # ten times stiffer: at most half the droop
 
 

@@ -10,7 +10,8 @@ it is named for.
 - The 30 cm sheet clamped the same way: how far its tip hangs below the clamp.
 - Held by its four corners: the centre's sag. Hung by one edge: its largest stretch.
 - A swing: held along one edge, released flat, for 1 s; each scheme at the scene's ``dt``
-  against an accurate reference (symplectic Euler at 8 times its stable substeps).
+  against an accurate reference (symplectic Euler at 8 times its stable substeps, or the
+  fixed substeps a config allows where that is more).
 
 Statics do not depend on the damping, so the held sheets settle with a damping rate of
 :data:`SETTLE_RATE`; the swing keeps the material's.
@@ -187,13 +188,17 @@ def swing_rows(names: list[str], schemes: tuple[str, ...] = ("symplectic", "impl
     """Per scene and scheme: the sheet held along one edge and released flat, at the scene's
     dt; its largest vertex distance from the reference at each of ``times`` [s], over the
     side [1]; the energy lost by the last time, and the reference's [J]; ms per step."""
+    from burnsim.config.experiment import stable_step_bound
     from burnsim.run.scenes import lattice_scene
     from burnsim.shell.integrators import auto_substeps
 
     rows = []
     for name in names:
         config = sheet_config(name, ["left"], times[0])
-        fine = refine * auto_substeps(lattice_scene(config)[2], config.dt, 100_000)
+        # never fewer than a config with fixed substeps is allowed (its bound holds for a
+        # whole burning run, down to the char's mass)
+        fine = max(refine * auto_substeps(lattice_scene(config)[2], config.dt, 100_000),
+                   math.ceil(config.dt / stable_step_bound(config)))
         reference = {t: _swing(name, "symplectic", t, fine) for t in times}
         side = config.sheet.side
         for scheme in schemes:

@@ -3,7 +3,9 @@
 Vertices are stored flat, ``v = layer * (ny + 1) * (nx + 1) + j * (nx + 1) + i``,
 layer 0 the bottom face (z = -thickness / 2) and layer 1 the top (z = +thickness
 / 2); a *couple* is the pair ``(i, j)`` of both layers. Each couple is in charge
-of the cells nearest to it (its area); its mass is their share of the sheet's.
+of the cells nearest to it (its area); its mass is their share of the sheet's, and a
+spring's stiffness is the share of sheet it spans (:func:`area_share`: a half along
+the border), so the sheet is the same material up to its edges.
 
 Springs lie within each face (structural, shear, flexion) and between the faces
 (``BETWEEN``: the couple itself, and crossed from each bottom vertex to the top
@@ -53,7 +55,7 @@ class Physics:
         stretch_limit: Provot's largest strain or None; stretch_passes: its most passes.
         gravity: (3,) [m/s^2]; ground: plane height [m] or None.
         wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s], drag.
-        scheme, substeps, max_substeps, tolerance, max_iterations,
+        scheme, substeps, max_substeps, step_fraction, tolerance, max_iterations,
             refactor_after: the integrator.
         model: 'ours', 'melek' or 'both' (see :class:`burnsim.config.Lattice`).
     """
@@ -85,6 +87,7 @@ class Physics:
     scheme: str
     substeps: int | None
     max_substeps: int
+    step_fraction: float
     tolerance: float
     max_iterations: int
     refactor_after: int
@@ -113,6 +116,7 @@ class Physics:
             gust_period=1.0 if wind is None else wind.gust_period,
             drag=0.0 if wind is None else wind.drag,
             scheme=integ.scheme, substeps=integ.substeps, max_substeps=integ.max_substeps,
+            step_fraction=integ.step_fraction,
             tolerance=integ.tolerance,
             max_iterations=integ.max_iterations, refactor_after=integ.refactor_after,
             model=spec.model,
@@ -128,7 +132,7 @@ class LatticeModel:
         rest: (V, 3) float64 [m] rest positions, V = 2 (nx + 1)(ny + 1).
         springs: (S, 2) int64 vertex pairs.
         rest_length: (S,) float64 [m] initial rest lengths.
-        stiffness: (S,) float64 [N/m].
+        stiffness: (S,) float64 [N/m], the kind's times the spring's :func:`area_share`.
         kind: (S,) int8 STRUCTURAL / SHEAR / FLEXION / BETWEEN.
         spring_couples: (S, 2) int64 couples of the two ends.
         spring_planar: (S,) float64 [m] in-plane length at rest.
@@ -238,6 +242,29 @@ def _spring_lists(nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(pairs).astype(np.int64), np.concatenate(kinds).astype(np.int8)
 
 
+def area_share(spring_couples: np.ndarray, nx: int, ny: int) -> np.ndarray:
+    """The share (S,) [1] of a full spring's width of sheet each spring stands for.
+
+    A spring stands for the material on both sides of its line, as a couple's mass stands
+    for its cells: one along the border has material on one side only, so half the
+    stiffness, and a couple's own spring across the faces has its couple's share of a
+    cell's area (a half on the border, a quarter at a corner). The sheet then stores the
+    same energy per unit area for a strain, and has the same B and S, up to its edges.
+    """
+    i, j = spring_couples % (nx + 1), spring_couples // (nx + 1)
+    on_row_border = (j == 0) | (j == ny)      # the bottom and top borders, along x
+    on_column_border = (i == 0) | (i == nx)   # the left and right borders, along y
+    along_x = (j[:, 0] == j[:, 1]) & (i[:, 0] != i[:, 1])
+    along_y = (i[:, 0] == i[:, 1]) & (j[:, 0] != j[:, 1])
+    own = (i[:, 0] == i[:, 1]) & (j[:, 0] == j[:, 1])
+    share = np.ones(len(spring_couples))
+    share[along_x & on_row_border[:, 0]] = 0.5
+    share[along_y & on_column_border[:, 0]] = 0.5
+    share[own] = (np.where(on_row_border[own, 0], 0.5, 1.0)
+                  * np.where(on_column_border[own, 0], 0.5, 1.0))
+    return share
+
+
 def bending_stiffness(Kstructure: float, Kshear: float, Kflex: float,
                       thickness: float) -> float:
     """Bending stiffness per unit width ``B = t^2 (Ks + Ksh + 4 Kf) / 2`` [N m] (module doc).
@@ -310,7 +337,7 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     centres = (np.arange(grid.rows) + 0.5) / grid.rows
     return LatticeModel(
         nx=nx, ny=ny, rest=rest, springs=springs, rest_length=rest_length,
-        stiffness=k_of_kind[kind], kind=kind,
+        stiffness=k_of_kind[kind] * area_share(springs % per_layer, nx, ny), kind=kind,
         spring_couples=springs % per_layer, spring_planar=planar,
         spring_rise=np.abs(rest_delta[:, 2]),
         spring_height=0.5 * (rest[springs[:, 0], 2] + rest[springs[:, 1], 2]),
