@@ -131,3 +131,32 @@ def test_the_substeps_follow_the_lattice_s_highest_frequency(name):
     estimate = highest_frequency(x, dyn)
     assert estimate / UNDERESTIMATE == pytest.approx(true, rel=0.05)
     assert true < estimate <= frequency_bound(dyn)
+
+
+def test_a_smaller_step_fraction_takes_more_substeps_and_follows_the_swing_closer():
+    """integrator.step_fraction: the automatic substep's share of the stable step. A limp
+    sheet held along one edge and released flat swings closer to a fine reference
+    (fraction 0.05) at 0.45 than at 0.9, with twice the substeps."""
+    mass, damping, *k = TABLE_1["fig11-silk"]
+    base = lattice_config(mass=mass, damping=damping, k=k, scale=1000, gravity=(0, 0, -9.81),
+                          pins=["left"])
+
+    def with_fraction(fraction):
+        return base.model_copy(update={"integrator": base.integrator.model_copy(
+            update={"step_fraction": fraction})})
+
+    _, _, dyn = lattice_scene(base)
+    counts = [auto_substeps(dyn, base.dt, 100_000, fraction=f) for f in (0.9, 0.45)]
+    assert counts[1] == pytest.approx(2 * counts[0], abs=1)
+    reference = run_lattice(with_fraction(0.05), 1.0)[0]
+    errors = [np.abs(run_lattice(with_fraction(f), 1.0)[0] - reference).max() for f in (0.9, 0.45)]
+    assert 0 < errors[1] < 0.7 * errors[0]
+
+
+def test_a_step_fraction_outside_its_range_is_refused():
+    from burnsim.config.files import ConfigError, load_experiment
+
+    for bad in ("0", "1.5"):
+        with pytest.raises(ConfigError) as refused:
+            load_experiment("silk", [f"integrator.step_fraction={bad}"])
+        assert "integrator.step_fraction" in str(refused.value)

@@ -106,8 +106,7 @@ def test_the_scene_s_integrator_swings_the_sheet_as_the_reference_does(name):
     scheme = load_experiment(name).integrator.scheme
     (row,) = swing_rows([name], schemes=(scheme,))
     assert row["error_0.5"] < 0.02
-    # silk, flapping past the vertical by 1 s, is 3% off then (its between-face springs,
-    # stiff enough that no couple turns over, raise symplectic Euler's error from 1.4%)
-    assert row["error_1"] < (0.04 if name == "silk" else 0.02)
+    # silk flaps past the vertical by 1 s: its scene takes half the default substep for it
+    assert row["error_1"] < 0.02
     # no numerical damping on top of the material's
     assert row["energy_lost"] <= 1.02 * row["reference_energy_lost"]

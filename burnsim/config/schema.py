@@ -282,6 +282,11 @@ class Integrator(Strict):
         description="substeps per step [1]; unset = automatic from the stiffness bound")
     max_substeps: int = Field(
         2000, ge=1, le=100_000, description="most automatic substeps per step [1]")
+    step_fraction: float = Field(
+        0.9, gt=0.0, le=1.0,
+        description="symplectic: the automatic substep h keeps h omega_max under 2 times "
+                    "this [1], range (0, 1]; 2 / omega_max is the stability limit, and a "
+                    "smaller fraction follows a fast flap more closely")
     tolerance: float = Field(
         1e-6, gt=0.0, lt=1.0,
         description="implicit: relative residual at which CG stops [1], range (0, 1)")

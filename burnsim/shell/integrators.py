@@ -28,6 +28,7 @@ from burnsim.shell.forces import (
     spring_forces,
 )
 
+#: The share of symplectic Euler's stable step (``h omega < 2``) a substep takes by default.
 SAFETY = 0.9
 #: Power iterations of :func:`highest_frequency`, and the factor its estimate is raised by
 #: (it converges from below: on the scenes' lattices 30 iterations come within 2%; the rest
@@ -115,8 +116,9 @@ def highest_frequency(x: np.ndarray, dyn: Dynamics) -> float:
     return min(UNDERESTIMATE * math.sqrt(max(largest, 0.0)), frequency_bound(dyn))
 
 
-def auto_substeps(dyn: Dynamics, dt: float, most: int, x: np.ndarray | None = None) -> int:
-    """Substeps that keep ``h omega < 2 SAFETY``: ``omega`` the lattice's highest frequency
+def auto_substeps(dyn: Dynamics, dt: float, most: int, x: np.ndarray | None = None,
+                  fraction: float = SAFETY) -> int:
+    """Substeps that keep ``h omega < 2 fraction``: ``omega`` the lattice's highest frequency
     at positions ``x`` (:func:`highest_frequency`), or its upper bound
     (:func:`frequency_bound`) when ``x`` is not given, and at least the outer forces' drag
     rate ``D / m``."""
@@ -128,7 +130,7 @@ def auto_substeps(dyn: Dynamics, dt: float, most: int, x: np.ndarray | None = No
         # largest eigenvalue: D is positive semi-definite)
         rate = np.trace(dyn.drag_blocks, axis1=1, axis2=2) * dyn.inverse_mass
         omega = max(omega, float(rate.max()))
-    return int(min(most, max(1, math.ceil(dt * omega / (2.0 * SAFETY)))))
+    return int(min(most, max(1, math.ceil(dt * omega / (2.0 * fraction)))))
 
 
 def _constrain(x, v, dyn, h):
