@@ -68,7 +68,10 @@ def test_stable_schemes_stay_finite_with_bounded_strain(table, scale, scheme):
     strain = spring_strain(x, model.lattice.springs, model.lattice.rest_length)
     assert np.isfinite(x).all() and np.isfinite(v).all()
     assert np.abs(strain).max() < 0.5
-    assert energy[-1] < energy[0]  # damped, not pumped
+    # damped, not pumped: the last half second's mean energy is below the first's (a
+    # symplectic scheme's measured energy oscillates about the one it keeps, so single
+    # steps are not compared)
+    assert energy[-15:].mean() < energy[1:16].mean()
 
 
 def test_explicit_blows_up_past_its_bound_and_not_below():
@@ -131,6 +134,27 @@ def test_the_substeps_follow_the_lattice_s_highest_frequency(name):
     estimate = highest_frequency(x, dyn)
     assert estimate / UNDERESTIMATE == pytest.approx(true, rel=0.05)
     assert true < estimate <= frequency_bound(dyn)
+
+    def highest(d):
+        blocks = spring_blocks(x, d.springs, d.rest_length, d.stiffness)
+        system = assemble(blocks, d.springs, np.zeros(len(d.mass)), 1.0)
+        scale = sparse.diags(np.repeat(np.sqrt(d.inverse_mass), 3))
+        return np.sqrt(eigsh((scale @ system @ scale)[free][:, free], k=1, which="LA",
+                             return_eigenvectors=False)[0])
+
+    # Carried on from step to step (warm, fewer iterations), it stays as close; and when
+    # one couple in the middle loses four fifths of its mass (a higher mode there), the
+    # very next call finds that mode.
+    mode = np.zeros_like(x)
+    for _ in range(3):
+        assert highest_frequency(x, dyn, mode) / UNDERESTIMATE == pytest.approx(true, rel=0.05)
+    middle = (config.lattice.ny // 2) * (config.lattice.nx + 1) + config.lattice.nx // 2
+    for vertex in (middle, middle + len(x) // 2):
+        dyn.mass[vertex] *= 0.2
+        dyn.inverse_mass[vertex] /= 0.2
+    risen = highest(dyn)
+    assert risen > 1.5 * true
+    assert highest_frequency(x, dyn, mode) / UNDERESTIMATE == pytest.approx(risen, rel=0.05)
 
 
 def test_a_smaller_step_fraction_takes_more_substeps_and_follows_the_swing_closer():

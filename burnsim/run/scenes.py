@@ -93,6 +93,7 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
                 implicit_step(solver, x, v, gravity, dyn, config.dt)
             else:  # as in a scene: the substeps follow the lattice's frequency, step by step
                 symplectic_step(x, v, gravity, dyn, config.dt, fixed or auto_substeps(
-                    dyn, config.dt, physics.max_substeps, x, physics.step_fraction))
+                    dyn, config.dt, physics.max_substeps, x, physics.step_fraction,
+                    ls.frequency_mode))
             energy.append(total())
     return x, v, dyn, np.array(energy)

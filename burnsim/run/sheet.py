@@ -186,7 +186,8 @@ def integrate(lattice: LatticeModel, ls: LatticeState, external: np.ndarray, dt:
         implicit_step(ls.solver, ls.positions, ls.velocities, external, dyn, dt)
     else:
         substeps = physics.substeps or auto_substeps(dyn, dt, physics.max_substeps,
-                                                     ls.positions, physics.step_fraction)
+                                                     ls.positions, physics.step_fraction,
+                                                     ls.frequency_mode)
         symplectic_step(ls.positions, ls.velocities, external, dyn, dt, substeps)
 
 

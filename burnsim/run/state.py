@@ -41,6 +41,8 @@ class LatticeState:
         rotation: (C,) float64 [rad] the turn D of the last step, eq. (6).
         solver: the implicit solver (its factorisation), when that
             scheme is used.
+        frequency_mode: (V, 3) float64 [1], the lattice's highest mode as last found by
+            power iteration (symplectic substeps); zero until the first step.
     """
 
     positions: np.ndarray
@@ -55,6 +57,7 @@ class LatticeState:
     rotation: np.ndarray
     curvature: np.ndarray
     solver: ImplicitSolver | None
+    frequency_mode: np.ndarray
 
     @classmethod
     def at_rest(cls, lattice: LatticeModel) -> LatticeState:
@@ -63,7 +66,7 @@ class LatticeState:
         return cls(lattice.rest.copy(), np.zeros((count, 3)), lattice.rest_length.copy(),
                    lattice.vertex_mass.copy(), np.ones(len(lattice.springs)),
                    np.zeros(couples), np.zeros(couples), np.zeros(count), np.zeros(count),
-                   np.zeros(couples), np.zeros((couples, 2)), solver)
+                   np.zeros(couples), np.zeros((couples, 2)), solver, np.zeros((count, 3)))
 
 
 @dataclass

@@ -30,10 +30,13 @@ from burnsim.shell.forces import (
 
 #: The share of symplectic Euler's stable step (``h omega < 2``) a substep takes by default.
 SAFETY = 0.9
-#: Power iterations of :func:`highest_frequency`, and the factor its estimate is raised by
-#: (it converges from below: on the scenes' lattices 30 iterations come within 2%; the rest
-#: is room for the frequency to rise within a step as the springs turn and stretch).
+#: Power iterations of :func:`highest_frequency` from the broadband start alone, and from it
+#: with the last step's mode (warm: the iteration goes on from step to step), and the factor
+#: its estimate is raised by (it converges from below: on the scenes' lattices 30 iterations
+#: come within 2%; the rest is room for the frequency to rise within a step as the springs
+#: turn and stretch).
 POWER_ITERATIONS = 30
+WARM_ITERATIONS = 8
 UNDERESTIMATE = 1.25
 #: The power iteration's start, cos(GOLDEN_ANGLE k) over the flat DOF index k: a fixed
 #: vector with a share of every mode (the golden angle [rad] repeats no period).
@@ -92,39 +95,102 @@ def frequency_bound(dyn: Dynamics) -> float:
     return float(np.sqrt(2.0 * stiffness_per_vertex(dyn)[free] * dyn.inverse_mass[free]).max())
 
 
-def highest_frequency(x: np.ndarray, dyn: Dynamics) -> float:
+@njit(cache=True, error_model="numpy", fastmath=True)
+def _subtract_stiffness_times(x, springs, rest_length, stiffness, p, out):
+    """``out -= K p`` for the springs' stiffness ``K`` at ``x`` (the blocks of
+    :func:`burnsim.shell.implicit.spring_blocks`, applied without storing them)."""
+    for s in range(springs.shape[0]):
+        a, b = springs[s, 0], springs[s, 1]
+        ex, ey, ez = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+        length = max(math.sqrt(ex * ex + ey * ey + ez * ez), 1e-300)
+        ex, ey, ez = ex / length, ey / length, ez / length
+        transverse = max(0.0, 1.0 - rest_length[s] / length)
+        dx, dy, dz = p[b, 0] - p[a, 0], p[b, 1] - p[a, 1], p[b, 2] - p[a, 2]
+        along = (1.0 - transverse) * (ex * dx + ey * dy + ez * dz)
+        k = stiffness[s]
+        fx = k * (along * ex + transverse * dx)
+        fy = k * (along * ey + transverse * dy)
+        fz = k * (along * ez + transverse * dz)
+        out[a, 0] += fx
+        out[a, 1] += fy
+        out[a, 2] += fz
+        out[b, 0] -= fx
+        out[b, 1] -= fy
+        out[b, 2] -= fz
+
+
+@njit(cache=True, error_model="numpy", fastmath=True)
+def _power_iteration(x, springs, rest_length, stiffness, scale, vector, iterations):
+    """The Rayleigh quotient of ``M^-1/2 K M^-1/2`` after ``iterations`` power iterations
+    from ``vector`` (V, 3), which is left holding the last iterate (unit norm)."""
+    image = np.empty_like(vector)
+    scaled = np.empty_like(vector)
+    largest = 0.0
+    for _ in range(iterations):
+        norm2 = 0.0
+        for i in range(vector.shape[0]):
+            for axis in range(3):
+                scaled[i, axis] = scale[i] * vector[i, axis]
+                norm2 += vector[i, axis] * vector[i, axis]
+                image[i, axis] = 0.0
+        if norm2 == 0.0:
+            return 0.0
+        # K p is minus the springs' force change: image = -(-K p), summed the force's way
+        _subtract_stiffness_times(x, springs, rest_length, stiffness, scaled, image)
+        quotient, size = 0.0, 0.0
+        for i in range(vector.shape[0]):
+            for axis in range(3):
+                image[i, axis] *= -scale[i]
+                quotient += vector[i, axis] * image[i, axis]
+                size += image[i, axis] * image[i, axis]
+        largest = quotient / norm2
+        size = max(math.sqrt(size), 1e-300)
+        for i in range(vector.shape[0]):
+            for axis in range(3):
+                vector[i, axis] = image[i, axis] / size
+    return largest
+
+
+def highest_frequency(x: np.ndarray, dyn: Dynamics, mode: np.ndarray | None = None) -> float:
     """The lattice's highest angular frequency [rad/s] at positions ``x`` (V, 3) [m]:
     ``sqrt(lambda_max)`` of ``M^-1/2 K M^-1/2`` over the free vertices (``K`` the springs'
-    stiffness there, :func:`burnsim.shell.implicit.spring_blocks`), by POWER_ITERATIONS
-    power iterations from a fixed broadband start. The Rayleigh quotient converges from
+    stiffness there, :func:`burnsim.shell.implicit.spring_blocks`), by power iteration (a
+    compiled loop) from a fixed broadband start. The Rayleigh quotient converges from
     below, so the estimate is raised by UNDERESTIMATE, and never exceeds
-    :func:`frequency_bound`."""
-    from burnsim.shell.implicit import apply_stiffness, spring_blocks
+    :func:`frequency_bound`.
 
-    blocks = spring_blocks(x, dyn.springs, dyn.rest_length, dyn.stiffness)
-    scale = np.sqrt(dyn.inverse_mass)[:, None]  # zero at pinned vertices
+    ``mode`` (V, 3), when given, carries the iteration on from one call to the next: the
+    start is the broadband vector plus the last call's mode (each at unit norm), so a mode
+    that rises elsewhere is still seeded, and WARM_ITERATIONS suffice once the mode is held
+    (POWER_ITERATIONS while it is zero); it is left holding this call's mode.
+    """
+    scale = np.sqrt(dyn.inverse_mass)  # zero at pinned vertices
     index = np.arange(x.size, dtype=np.float64).reshape(x.shape)
-    vector = np.cos(GOLDEN_ANGLE * index) * scale
-    largest = 0.0
-    for _ in range(POWER_ITERATIONS):
-        image = scale * apply_stiffness(blocks, dyn.springs, scale * vector)
-        norm = float(np.linalg.norm(vector))
-        if norm == 0.0:
-            return 0.0
-        largest = float(np.sum(vector * image)) / norm**2
-        vector = image / max(float(np.linalg.norm(image)), 1e-300)
+    vector = np.cos(GOLDEN_ANGLE * index) * scale[:, None]
+    vector /= max(float(np.linalg.norm(vector)), 1e-300)
+    iterations = POWER_ITERATIONS
+    held = 0.0 if mode is None else float(np.linalg.norm(mode))
+    if held > 0.0:
+        vector += mode / held
+        iterations = WARM_ITERATIONS
+    largest = _power_iteration(np.ascontiguousarray(x, np.float64), dyn.springs,
+                               np.asarray(dyn.rest_length, np.float64),
+                               np.asarray(dyn.stiffness, np.float64), scale, vector, iterations)
+    if mode is not None:
+        mode[...] = vector
     return min(UNDERESTIMATE * math.sqrt(max(largest, 0.0)), frequency_bound(dyn))
 
 
 def auto_substeps(dyn: Dynamics, dt: float, most: int, x: np.ndarray | None = None,
-                  fraction: float = SAFETY) -> int:
+                  fraction: float = SAFETY, mode: np.ndarray | None = None) -> int:
     """Substeps that keep ``h omega < 2 fraction``: ``omega`` the lattice's highest frequency
-    at positions ``x`` (:func:`highest_frequency`), or its upper bound
+    at positions ``x`` (:func:`highest_frequency`, warm from ``mode`` if given), or its upper
+    bound
     (:func:`frequency_bound`) when ``x`` is not given, and at least the outer forces' drag
     rate ``D / m``."""
     if not (dyn.inverse_mass > 0).any():
         return 1
-    omega = frequency_bound(dyn) if x is None else highest_frequency(x, dyn)
+    omega = frequency_bound(dyn) if x is None else highest_frequency(x, dyn, mode)
     if dyn.drag_blocks is not None:
         # the drag taken explicitly in each substep needs h D / m < 2 too (trace D >= its
         # largest eigenvalue: D is positive semi-definite)
