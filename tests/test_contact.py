@@ -22,7 +22,7 @@ def rolled_sheet(self_contact):
     lattice, ls = model.lattice, state.lattice
     ls.curvature[:, 0] = 2 * np.pi / TURN
     ls.rest_length = deformation.rest_lengths(
-        ls.curvature, lattice.spring_couples, lattice.spring_planar, lattice.spring_rise,
+        ls.curvature, lattice.spring_span, lattice.spring_planar, lattice.spring_rise,
         lattice.spring_height, lattice.spring_direction2)
     return config, lattice, ls
 

@@ -27,7 +27,10 @@ RUNS = {
     "ignition along an edge": ("paper", ["ignition.points=[]",
                                          "ignition.lines=[{start=[0.0, 0.0], end=[0.3, 0.0]}]"],
                                60),
-    "the whole sheet at t = 0": ("paper", ["ignition.points=[]", "ignition.lines=[" + ", ".join(
+    # (on the scene's own lattice: the whole sheet rolls up at once, to the char's 2.9 cm
+    # radius, which an 8 x 8 lattice's 3.75 cm spacing cannot hold)
+    "the whole sheet at t = 0": ("paper", ["lattice.nx=16", "lattice.ny=16", "ignition.points=[]",
+                                           "ignition.lines=[" + ", ".join(
         f"{{start=[0.0, {y:.4f}], end=[0.3, {y:.4f}]}}" for y in np.linspace(0.0, 0.3, 33))
         + "]"], 60),
     "V0 near 0": ("paper", ["sheet.material.V0=1e-6"], 30),

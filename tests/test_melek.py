@@ -129,8 +129,7 @@ def test_both_models_burn_the_same_sheet_to_a_similar_end_ours_no_faster_than_fl
         sets = [f'lattice.model="{model}"', "sheet.material.Cv=0.0"]
         if alpha is not None:
             sets += [f"lattice.alpha={alpha}", f"lattice.beta={alpha}"]
-        config = load_experiment("melek-vs-ours", ["sheet.cells=48", "lattice.nx=8",
-                                                   "lattice.ny=8", *sets], steps=360)
+        config = load_experiment("melek-vs-ours", ["sheet.cells=48", *sets], steps=360)
         result = simulate(config)
         grid = result.model.grid
         arrival = np.where(grid.unpad(result.state.front.ignited),

@@ -13,7 +13,9 @@ from burnsim import simulate
 from burnsim.config.files import experiment_names, load_experiment
 from burnsim.recording.rerun_recorder import RerunRecorder
 
-REDUCED = ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8"]
+#: The scenes with coarser cells (the fire is cheap); each keeps its lattice, which its curl
+#: needs (a curl tight for a coarser one turns couples over).
+REDUCED = ["sheet.cells=32"]
 
 
 @pytest.fixture(scope="module")
@@ -76,16 +78,11 @@ def test_paper_curl_comes_from_the_heat(paper):
     assert lift_at(quarter, 10) < 0.6 * lift_at(paper, 10)
 
 
-#: Paper's char curls to a 1 cm radius, tighter than its lattice's 1.9 cm spacing (3.8 cm in
-#: these reduced runs): where a rim rolls over within one spacing an edge couple can turn over.
-TIGHTER_THAN_THE_LATTICE = ("paper", "melek-vs-ours")
-
-
 def test_no_couple_turns_over_in_any_scene(runs):
-    """The top face stays on top wherever there is material (tests/test_shell.py)."""
+    """The top face stays on top wherever there is material (tests/test_shell.py), over
+    each scene's first 8 s."""
     for name, result in runs.items():
-        if name not in TIGHTER_THAN_THE_LATTICE:
-            assert result.metrics["inverted_couples"].max() == 0, name
+        assert result.metrics["inverted_couples"].max() == 0, name
 
 
 def test_cloth_ends_lower_than_paper(runs):

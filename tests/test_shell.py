@@ -36,25 +36,29 @@ def test_cantilever_droops_as_the_bending_stiffness_says():
 
 
 def test_rest_lengths_follow_the_curvature():
+    """Rest curvature 5 /m along x: every spring's rest length is its length in the sheet
+    rolled onto a cylinder of radius 1/5 m, the top face inside (to second order in the
+    thickness times the curvature: 0.05 here)."""
     model, state, _ = lattice_scene(lattice_config(n=4, thickness=THICKNESS))
     lattice = model.lattice
     curvature = np.zeros((lattice.couples, 2))
     curvature[:, 0] = 5.0  # bent in the x-z plane, toward the top face
-    rest = deformation.rest_lengths(curvature, lattice.spring_couples, lattice.spring_planar,
+    rest = deformation.rest_lengths(curvature, lattice.spring_span, lattice.spring_planar,
                                     lattice.spring_rise, lattice.spring_height,
                                     lattice.spring_direction2)
+    radius, (x, y, z) = 1.0 / 5.0, lattice.rest.T
+    angle = (x - 0.5 * SIDE) / radius
+    rolled = np.stack([(radius - z) * np.sin(angle), y, radius - (radius - z) * np.cos(angle)],
+                      axis=1)
+    exact = np.linalg.norm(rolled[lattice.springs[:, 1]] - rolled[lattice.springs[:, 0]],
+                           axis=1)
+    np.testing.assert_allclose(rest, exact, rtol=3e-3)
+    # the flexion springs along x (15 cm, 0.75 rad of the roll) are chords: 2.3% shorter
+    # than the arc their face spans, which a sheet this curled cannot give them
     delta = lattice.rest[lattice.springs[:, 1]] - lattice.rest[lattice.springs[:, 0]]
-    along_x = (np.abs(delta[:, 1]) < 1e-12) & (np.abs(delta[:, 2]) < 1e-12)
-    along_y = (np.abs(delta[:, 0]) < 1e-12) & (np.abs(delta[:, 2]) < 1e-12)
-    top = lattice.spring_height > 0
-    bottom = lattice.spring_height < 0
-    shrink = np.exp(-5.0 * THICKNESS / 2)
-    np.testing.assert_allclose(rest[along_x & top], lattice.rest_length[along_x & top] * shrink)
-    np.testing.assert_allclose(rest[along_x & bottom],
-                               lattice.rest_length[along_x & bottom] / shrink)
-    np.testing.assert_allclose(rest[along_y], lattice.rest_length[along_y])  # no bend in y
-    across = lattice.spring_height == 0  # between the faces: kept to first order
-    np.testing.assert_allclose(rest[across], lattice.rest_length[across], rtol=1e-12)
+    flexion = np.isclose(np.abs(delta[:, 0]), SIDE / 2) & (np.abs(delta[:, 2]) < 1e-12)
+    arc = lattice.rest_length * np.exp(-5.0 * lattice.spring_height)
+    assert (rest[flexion] < 0.98 * arc[flexion]).all()
 
 
 def circle_curvature(points: np.ndarray) -> float:
@@ -101,6 +105,35 @@ def test_curvature_does_not_depend_on_the_lattice(n):
     coarse, _ = heated_strip(8, 1 / 30)
     fine, _ = heated_strip(n, 1 / 30)
     assert fine.mean() == pytest.approx(coarse.mean(), rel=0.1)
+
+
+def curled_sheet(n: int, curvature: float) -> np.ndarray:
+    """A free sheet (no gravity) given the rest curvature ``curvature`` [1/m] along x at
+    every couple, settled: the curvature of each row of couples (x-z plane)."""
+    mass = AREAL_MASS * SIDE**2
+    config = lattice_config(mass=mass, damping=5 * mass, k=(50, 50, 50), n=n,
+                            scheme="implicit", thickness=0.002)
+    model, state, _ = lattice_scene(config)
+    lattice, ls = model.lattice, state.lattice
+    ls.curvature[:, 0] = curvature
+    ls.rest_length = deformation.rest_lengths(ls.curvature, lattice.spring_span,
+                                              lattice.spring_planar, lattice.spring_rise,
+                                              lattice.spring_height, lattice.spring_direction2)
+    for k in range(90):  # no heat: the rest shape stays as set
+        sheet.step_ours(lattice, ls, k * config.dt, config.dt)
+    mid = ls.positions.reshape(2, n + 1, n + 1, 3).mean(axis=0)
+    return np.array([circle_curvature(mid[j][:, [0, 2]]) for j in range(n + 1)])
+
+
+@pytest.mark.parametrize("n", [16, 32])
+def test_a_curl_tight_for_the_lattice_is_reached_on_it(n):
+    """15 /m over 0.3 m is a 4.5 rad roll; on 16^2 a flexion spring spans 0.56 rad of it.
+    The springs' rest lengths are the chords of the curled shape, so the sheet reaches the
+    curvature it is given on a coarse lattice as on a fine one (with arcs for rest lengths,
+    longer than the bent lattice can give them, 16^2 held the roll 17% flatter, 12.5 /m,
+    and 32^2 1.4%)."""
+    rows = curled_sheet(n, 15.0)
+    assert rows == pytest.approx(15.0, rel=0.02)
 
 
 def test_curvature_is_proportional_to_alpha_and_stays_when_the_heat_stops():

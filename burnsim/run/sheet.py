@@ -119,7 +119,7 @@ def curl_rest_shape(lattice: LatticeModel, ls: LatticeState) -> None:
     """Eqs. (4)-(8), ours: the curvature turns into the springs' rest lengths."""
     if curl(lattice, ls):
         ls.rest_length = deformation.rest_lengths(
-            ls.curvature, lattice.spring_couples, lattice.spring_planar, lattice.spring_rise,
+            ls.curvature, lattice.spring_span, lattice.spring_planar, lattice.spring_rise,
             lattice.spring_height, lattice.spring_direction2)
 
 

@@ -24,7 +24,8 @@ height ``z`` above the mid-surface, with in-plane direction ``(e_x, e_y)``,
 has its in-plane rest length scaled by ``exp(-z (kappa_x e_x^2 + kappa_y
 e_y^2))`` (the faces of a shell bent to curvature ``kappa`` are shorter and
 longer by ``1 -+ kappa t / 2`` to first order; the exponential keeps every
-length positive however tight the curl). The mid-surface keeps its size. The
+length positive however tight the curl), and, being straight, it is the chord of the
+arc it spans in the curled shape, not the arc. The mid-surface keeps its size. The
 crumple force of eqs. (7)-(8), which carries each turned vertex ``A`` to the
 position ``B`` the turn gives it, is then the springs' own pull toward that
 rest shape: no displacement or force is added on top, so the shape reached
@@ -85,16 +86,27 @@ def accumulate_curvature(curvature: np.ndarray, strain_difference: np.ndarray,
         np.clip(curvature, -max_curvature, max_curvature, out=curvature)
 
 
-def rest_lengths(curvature: np.ndarray, spring_couples: np.ndarray, planar: np.ndarray,
+def rest_lengths(curvature: np.ndarray, span, planar: np.ndarray,
                  rise: np.ndarray, height: np.ndarray, direction2: np.ndarray) -> np.ndarray:
     """Rest lengths (S,) [m] of the springs of a lattice with rest curvature (C, 2) [1/m].
 
-    Per spring: the curvature along it, ``kappa_x e_x^2 + kappa_y e_y^2``
-    averaged over its two couples, scales its in-plane rest length ``planar``
-    (S,) [m] by ``exp(-height kappa)`` (``height`` (S,) [m] of its midpoint above
-    the mid-surface); its rise across the faces ``rise`` (S,) [m] is kept.
+    Per spring: the curvature along it, ``kappa = kappa_x e_x^2 + kappa_y e_y^2``, its mean
+    over the spring's span (``span``, the (S, C) weights of
+    :func:`burnsim.shell.lattice.span_weights`). Its in-plane rest length ``planar`` (S,) [m]
+    is an arc of the mid-surface, which bent to radius ``1 / kappa`` turns by
+    ``theta = planar kappa``; the spring is the chord across it, at height ``height`` (S,)
+    [m] above the mid-surface (its midpoint's), so its rest length is
+
+        planar |sin(theta / 2) / (theta / 2)| exp(-height kappa)
+
+    (``1 - height kappa`` to first order: the faces' difference that bends the shell), and
+    its rise across the faces ``rise`` (S,) [m] is kept. Without the chord's factor a curl
+    tight for the lattice (``theta`` near 1 for a spacing, 2 for a flexion spring) asks
+    every spring along it to be the arc's length, longer than the bent lattice can give it,
+    and the lattice holds the curl flatter the coarser it is.
     """
-    along = curvature[spring_couples] * direction2[:, None, :]
-    bend = 0.5 * along.sum(axis=(1, 2))
-    scaled = planar * np.exp(-height * bend)
+    bend = direction2[:, 0] * (span @ curvature[:, 0]) + direction2[:, 1] * (
+        span @ curvature[:, 1])
+    chord = planar * np.abs(np.sinc(0.5 * planar * bend / np.pi))  # sin(x) / x, x = theta / 2
+    scaled = chord * np.exp(-height * bend)
     return np.sqrt(scaled**2 + rise**2)

@@ -26,6 +26,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 
 from burnsim.config import Experiment
 from burnsim.fire.grid import Grid
@@ -135,6 +136,8 @@ class LatticeModel:
         stiffness: (S,) float64 [N/m], the kind's times the spring's :func:`area_share`.
         kind: (S,) int8 STRUCTURAL / SHEAR / FLEXION / BETWEEN.
         spring_couples: (S, 2) int64 couples of the two ends.
+        spring_span: (S, C) sparse float64 [1], the couples along each spring and their
+            weights (:func:`span_weights`).
         spring_planar: (S,) float64 [m] in-plane length at rest.
         spring_rise: (S,) float64 [m] length across the faces at rest (0 or thickness).
         spring_height: (S,) float64 [m] height of the midpoint above the mid-surface.
@@ -166,6 +169,7 @@ class LatticeModel:
     stiffness: np.ndarray
     kind: np.ndarray
     spring_couples: np.ndarray
+    spring_span: sparse.csr_matrix
     spring_planar: np.ndarray
     spring_rise: np.ndarray
     spring_height: np.ndarray
@@ -265,6 +269,45 @@ def area_share(spring_couples: np.ndarray, nx: int, ny: int) -> np.ndarray:
     return share
 
 
+def span_weights(spring_couples: np.ndarray, nx: int, ny: int) -> sparse.csr_matrix:
+    """The couples along each spring's span and their weights, a (S, C) sparse matrix.
+
+    A spring's rest length follows the rest curvature along its whole span
+    (:func:`burnsim.shell.deformation.rest_lengths`): the mean, by the trapezoidal rule, of
+    the curvature interpolated bilinearly between the couples. So a flexion spring, two
+    spacings long, weighs its ends by 1/4 and the couple it passes over by 1/2 (by its ends
+    alone it would hold flat a bend one couple wide); a structural spring its ends by 1/2;
+    a shear spring, a cell's diagonal through the cell's centre (the mean of its four
+    couples), its ends by 3/8 and the cell's other two corners by 1/8. Each row sums to 1.
+    """
+    stride = nx + 1
+    first, last = spring_couples[:, 0], spring_couples[:, 1]
+    di = last % stride - first % stride
+    dj = last // stride - first // stride
+    diagonal = (np.abs(di) == 1) & (np.abs(dj) == 1)
+    flexion = ((np.abs(di) == 2) & (dj == 0)) | ((di == 0) & (np.abs(dj) == 2))
+    rows, cols, weights = [], [], []
+
+    def add(which, couples, weight):
+        rows.append(np.flatnonzero(which))
+        cols.append(couples[which])
+        weights.append(np.full(int(which.sum()), weight))
+
+    plain = ~diagonal & ~flexion
+    add(plain, first, 0.5)
+    add(plain, last, 0.5)
+    add(flexion, first, 0.25)
+    add(flexion, last, 0.25)
+    add(flexion, first + (di // 2) + (dj // 2) * stride, 0.5)
+    add(diagonal, first, 0.375)
+    add(diagonal, last, 0.375)
+    add(diagonal, first + di, 0.125)
+    add(diagonal, first + dj * stride, 0.125)
+    return sparse.csr_matrix((np.concatenate(weights), (np.concatenate(rows),
+                                                        np.concatenate(cols))),
+                             shape=(len(spring_couples), stride * (ny + 1)))
+
+
 def bending_stiffness(Kstructure: float, Kshear: float, Kflex: float,
                       thickness: float) -> float:
     """Bending stiffness per unit width ``B = t^2 (Ks + Ksh + 4 Kf) / 2`` [N m] (module doc).
@@ -338,7 +381,8 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     return LatticeModel(
         nx=nx, ny=ny, rest=rest, springs=springs, rest_length=rest_length,
         stiffness=k_of_kind[kind] * area_share(springs % per_layer, nx, ny), kind=kind,
-        spring_couples=springs % per_layer, spring_planar=planar,
+        spring_couples=springs % per_layer,
+        spring_span=span_weights(springs % per_layer, nx, ny), spring_planar=planar,
         spring_rise=np.abs(rest_delta[:, 2]),
         spring_height=0.5 * (rest[springs[:, 0], 2] + rest[springs[:, 1], 2]),
         spring_direction2=direction2, mid_edges=mid_edges,
