@@ -35,6 +35,7 @@ depends on the heat received and not on ``dt``.
 from __future__ import annotations
 
 import numpy as np
+from scipy import sparse
 
 
 def face_strain_difference(heat: np.ndarray, pyrolysis: np.ndarray, alpha: float,
@@ -86,7 +87,7 @@ def accumulate_curvature(curvature: np.ndarray, strain_difference: np.ndarray,
         np.clip(curvature, -max_curvature, max_curvature, out=curvature)
 
 
-def rest_lengths(curvature: np.ndarray, span, planar: np.ndarray,
+def rest_lengths(curvature: np.ndarray, span: sparse.spmatrix, planar: np.ndarray,
                  rise: np.ndarray, height: np.ndarray, direction2: np.ndarray) -> np.ndarray:
     """Rest lengths (S,) [m] of the springs of a lattice with rest curvature (C, 2) [1/m].
 

@@ -135,7 +135,6 @@ class LatticeModel:
         rest_length: (S,) float64 [m] initial rest lengths.
         stiffness: (S,) float64 [N/m], the kind's times the spring's :func:`area_share`.
         kind: (S,) int8 STRUCTURAL / SHEAR / FLEXION / BETWEEN.
-        spring_couples: (S, 2) int64 couples of the two ends.
         spring_span: (S, C) sparse float64 [1], the couples along each spring and their
             weights (:func:`span_weights`).
         spring_planar: (S,) float64 [m] in-plane length at rest.
@@ -168,7 +167,6 @@ class LatticeModel:
     rest_length: np.ndarray
     stiffness: np.ndarray
     kind: np.ndarray
-    spring_couples: np.ndarray
     spring_span: sparse.csr_matrix
     spring_planar: np.ndarray
     spring_rise: np.ndarray
@@ -374,15 +372,15 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
         {"bottom": pinned[:, 0, :], "top": pinned[:, -1, :],
          "left": pinned[:, :, 0], "right": pinned[:, :, -1]}[edge][...] = True
     quarter = side / 4
+    spring_couples = springs % per_layer  # the couples of each spring's two ends
     near_corner = ((np.minimum(rest[:, 0], side - rest[:, 0]) <= quarter + 1e-12)
                    & (np.minimum(rest[:, 1], side - rest[:, 1]) <= quarter + 1e-12))
     corners = np.arange(grid.rows + 1) * grid.spacing / side
     centres = (np.arange(grid.rows) + 0.5) / grid.rows
     return LatticeModel(
         nx=nx, ny=ny, rest=rest, springs=springs, rest_length=rest_length,
-        stiffness=k_of_kind[kind] * area_share(springs % per_layer, nx, ny), kind=kind,
-        spring_couples=springs % per_layer,
-        spring_span=span_weights(springs % per_layer, nx, ny), spring_planar=planar,
+        stiffness=k_of_kind[kind] * area_share(spring_couples, nx, ny), kind=kind,
+        spring_span=span_weights(spring_couples, nx, ny), spring_planar=planar,
         spring_rise=np.abs(rest_delta[:, 2]),
         spring_height=0.5 * (rest[springs[:, 0], 2] + rest[springs[:, 1], 2]),
         spring_direction2=direction2, mid_edges=mid_edges,
