@@ -6,7 +6,7 @@ import pytest
 
 from burnsim.run import sheet
 from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
-from burnsim.shell import deformation
+from burnsim.shell import deformation, forces
 from burnsim.shell.lattice import bending_stiffness
 
 SIDE, THICKNESS, AREAL_MASS = 0.3, 0.02, 0.08  # m, m, kg/m^2 (80 g/m^2 paper)
@@ -226,3 +226,23 @@ def test_crossings_find_a_sheet_folded_through_itself_and_nothing_else():
                        np.where(back, 0.02 * np.sin(4 * np.pi * (x - SIDE / 2) / SIDE), 0.0)],
                       -1).reshape(-1, 3)
     assert len(crossings(folded, triangles, edges)) > 0
+
+
+@pytest.mark.parametrize("n", [8, 32])
+def test_buoyancy_pushes_the_sheet_the_same_on_any_lattice(n):
+    """Eq. (11)'s buoyancy is a pressure: under the same heat everywhere the sheet's whole
+    push, and the push per unit of mass (what lifts a piece), are those of the 16^2
+    lattice on a coarser or finer one."""
+    def push(cells):
+        config = lattice_config(n=cells, gravity=(0.0, 0.0, -9.81), buoyancy=1e-8)
+        model, state, _ = lattice_scene(config)
+        lattice, ls = model.lattice, state.lattice
+        ls.heat[:] = 1e3  # the same heat at every vertex in the step
+        total, _ = sheet.outer_forces(lattice, ls, 0.0, config.dt)
+        weight = forces.gravity_force(ls.mass, lattice.physics.gravity)
+        lift = (total - weight)[:, 2]
+        return lift.sum(), (lift / ls.mass).max()
+    whole, per_mass = push(n)
+    assert whole > 0
+    assert whole == pytest.approx(push(16)[0], rel=1e-9)
+    assert per_mass == pytest.approx(push(16)[1], rel=1e-9)

@@ -251,7 +251,8 @@ class Lattice(Strict):
                     "within 2% of the exact sums for a side <= dmin / 2); unset = exact sums")
     buoyancy: float = Field(
         0.0, ge=0.0, le=1e6,
-        description="upward force per unit of heat received per second [N s / heat]")
+        description="upward pressure on the sheet per unit of heat received per second "
+                    "[N s / (heat m^2)]: each vertex is pushed by it times its area")
     stretch_limit: float | None = Field(
         None, gt=0.0, le=10.0,
         description="Provot's deformation constraint: largest spring strain [1], off if unset")

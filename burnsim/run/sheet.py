@@ -79,7 +79,8 @@ def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float,
     physics = lattice.physics
     total = forces.gravity_force(ls.mass, physics.gravity)
     if physics.buoyancy > 0:
-        total += forces.buoyancy_force(ls.heat / dt, physics.buoyancy, physics.gravity)
+        total += forces.buoyancy_force(ls.heat / dt, lattice.vertex_area,
+                                       physics.buoyancy, physics.gravity)
     if physics.wind is None:
         return total, None
     gust = 1.0 + physics.gust_amplitude * math.sin(2 * math.pi * time / physics.gust_period)

@@ -52,12 +52,16 @@ def gravity_force(mass: np.ndarray, gravity: np.ndarray) -> np.ndarray:
     return mass[:, None] * gravity[None, :]
 
 
-def buoyancy_force(heat_rate: np.ndarray, coefficient: float,
+def buoyancy_force(heat_rate: np.ndarray, area: np.ndarray, coefficient: float,
                    gravity: np.ndarray) -> np.ndarray:
-    """Upward (against gravity) force ``coefficient * heat received per second`` per vertex."""
+    """Eq. (11)'s buoyancy: upward (against gravity) ``coefficient * heat_rate * area`` per
+    vertex (V, 3) [N], from the heat it receives per second ``heat_rate`` (V,) and the
+    sheet's area it stands for ``area`` (V,) [m^2]: the hot gas pushes on the sheet as a
+    pressure, so a finer lattice's vertices each take their area's share and the sheet's
+    push does not depend on the lattice (``coefficient`` [N s / (heat m^2)])."""
     norm = np.linalg.norm(gravity)
     up = -gravity / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
-    return coefficient * heat_rate[:, None] * up[None, :]
+    return coefficient * (heat_rate * area)[:, None] * up[None, :]
 
 
 def vertex_normals(x: np.ndarray) -> np.ndarray:

@@ -51,7 +51,7 @@ class Physics:
         heat_source: "particles" or "flame_points"; flame_height [m],
             flame_temperature [K]: a burning cell's point source (flame_points).
         heat_bin: side of the cubes heat sources are merged in [m], None for exact sums.
-        buoyancy: upward force per heat rate.
+        buoyancy: upward pressure per heat rate [N s / (heat m^2)].
         residual_mass [1], weakening_time [s]: burning material.
         stretch_limit: Provot's largest strain or None; stretch_passes: its most passes.
         gravity: (3,) [m/s^2]; ground: plane height [m] or None.
