@@ -10,6 +10,7 @@ from burnsim.bench.materials import (
     REAL_BENDING_LENGTH,
     SETTLE_RATE,
     held_sheet,
+    lattice_stretch_stiffness,
     material_rows,
     swing_rows,
 )
@@ -28,8 +29,11 @@ def test_the_lattice_has_the_material_s_stiffness_and_weight(name):
     lattice, material = config.lattice, config.lattice.material
     assert bending_stiffness(lattice.Kstructure, lattice.Kshear, lattice.Kflex,
                              lattice.thickness) == pytest.approx(material.bending_stiffness)
-    assert 2 * (lattice.Kstructure + lattice.Kshear + 4 * lattice.Kflex) == pytest.approx(
-        material.stretch_stiffness)
+    # every spring stretched by a uniform strain: the faces' and the braces' between them
+    # (a sheet's border has half the springs of its inside: the lattice comes within 2.5%,
+    # and closer on a finer one, below)
+    assert lattice_stretch_stiffness(config) == pytest.approx(material.stretch_stiffness,
+                                                              rel=0.025)
     assert lattice.mass == pytest.approx(material.areal_density * config.sheet.side**2)
     assert lattice.Cdamping == pytest.approx(material.damping_rate * lattice.mass)
     ratio = np.array(material.spring_ratio)
@@ -45,9 +49,25 @@ def test_a_finer_lattice_or_a_smaller_sheet_is_the_same_material():
                                         "ignition.points.0.y=0.05",
                                         "integrator.max_substeps=100000"])
     for other in (finer, smaller):
-        assert other.lattice.thickness == base.lattice.thickness
-        assert other.lattice.Kstructure == base.lattice.Kstructure
+        # the braces between the faces tilt by t / h, so a finer lattice's carry a little
+        # less of the stretch, its faces a little more: 2e-4 here
+        assert other.lattice.thickness == pytest.approx(base.lattice.thickness, rel=1e-3)
+        assert other.lattice.Kstructure == pytest.approx(base.lattice.Kstructure, rel=1e-3)
+        # and the sheet stretches as the material does on either (its border aside)
+        assert lattice_stretch_stiffness(other) == pytest.approx(
+            base.lattice.material.stretch_stiffness, rel=0.025)
+    # the border's share falls with the spacing: the error at twice the lattice is half
+    target = base.lattice.material.stretch_stiffness
+    coarse = abs(lattice_stretch_stiffness(base) - target)
+    assert 0 < abs(lattice_stretch_stiffness(finer) - target) < 0.6 * coarse
     assert smaller.lattice.mass == pytest.approx(base.lattice.mass / 9)
+
+
+def test_braces_that_would_carry_all_of_the_stretch_are_refused():
+    with pytest.raises(ConfigError) as refused:
+        load_experiment("silk", ["lattice.Kbetween=61"])  # silk's S / 2 is 60 N/m
+    assert "lattice.Kbetween = 61 N/m" in str(refused.value)
+    assert "give lattice.Kbetween < 60" in str(refused.value)
 
 
 def test_a_lattice_value_beside_the_material_that_disagrees_is_refused():
@@ -55,7 +75,9 @@ def test_a_lattice_value_beside_the_material_that_disagrees_is_refused():
         load_experiment("cloth", ["lattice.thickness=0.02"])
     assert "lattice.thickness = 0.02" in str(refused.value)
     assert "lattice.material gives" in str(refused.value)
-    same = lattice_values(load_experiment("cloth").lattice.material.model_dump(), 0.3)
+    cloth = load_experiment("cloth")
+    same = lattice_values(cloth.lattice.material.model_dump(), 0.3, 0.3 / cloth.lattice.nx,
+                          cloth.lattice.Kbetween)
     assert load_experiment("cloth", [f"lattice.thickness={same['thickness']!r}"])
 
 

@@ -49,6 +49,25 @@ def peirce_bending_length(overhang: float, angle: float) -> float:
     return overhang * (math.cos(angle / 2) / (8.0 * math.tan(angle))) ** (1.0 / 3.0)
 
 
+#: The uniform strain [1] a lattice's stretch stiffness is measured at (its energy is quadratic).
+STRETCH_STRAIN = 1e-6
+
+
+def lattice_stretch_stiffness(config) -> float:
+    """The stretch stiffness [N/m] the lattice of ``config`` (an Experiment) has, measured:
+    its rest shape stretched by a uniform strain ``eps`` along x stores the spring energy
+    ``W``, and ``S = 2 W / (A eps^2)`` over the sheet's area ``A`` (every spring: the faces'
+    and the braces between them)."""
+    from burnsim.run.model import build_model
+
+    lattice = build_model(config, np.random.default_rng(0)).lattice
+    stretched = lattice.rest * np.array([1.0 + STRETCH_STRAIN, 1.0, 1.0])
+    ends = stretched[lattice.springs]
+    length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+    energy = 0.5 * np.sum(lattice.stiffness * (length - lattice.rest_length) ** 2)
+    return 2.0 * energy / (config.sheet.side**2 * STRETCH_STRAIN**2)
+
+
 def sheet_config(name: str, pins: list[str], seconds: float, side: float | None = None,
                  damping_rate: float | None = None, gravity=(0.0, 0.0, -9.81),
                  scheme: str | None = None, substeps: int | None = None,

@@ -99,7 +99,15 @@ class Experiment(Strict):
             return data  # the field errors are reported where they are
         if isinstance(side, bool) or not isinstance(side, (int, float)) or side <= 0:
             return data  # so is a bad side
-        derived = material_lattice.lattice_values(material.model_dump(), side)
+        count = max(lattice.get("nx", Lattice.model_fields["nx"].default),
+                    lattice.get("ny", Lattice.model_fields["ny"].default))
+        between = lattice.get("Kbetween")
+        if (isinstance(count, bool) or not isinstance(count, int) or count < 1
+                or (between is not None and (isinstance(between, bool) or not isinstance(
+                    between, (int, float)) or between <= 0))):
+            return data  # the field errors are reported where they are
+        derived = material_lattice.lattice_values(material.model_dump(), side, side / count,
+                                                  between)
         wrong = material_lattice.conflicts(lattice, derived)
         if wrong:
             raise ValueError(

@@ -7,19 +7,26 @@ in-plane force per unit width per unit strain), its bending stiffness ``B`` [N m
 two-layer lattice (:mod:`burnsim.shell.lattice`) is then built so that it has
 exactly these. Per face, a uniform in-plane strain ``eps`` stores
 ``(Ks + Ksh + 4 Kf) eps^2 / 2`` per unit area (structural, shear and flexion springs
-summed over a lattice cell), so with ``K = Ks + Ksh + 4 Kf``
+summed over a lattice cell). The braces between the faces (each couple to the top and
+bottom of its neighbours, ``Kbetween``) run along the sheet too, tilted by the
+thickness ``t`` over the spacing ``h``: under the same strain each pair of them stores
+what a structural spring of ``Kbetween c`` in each face would, ``c = h^2 / (h^2 + t^2)``.
+Their ends span the thickness symmetrically, so a bend does not strain them to first
+order. With ``K = Ks + Ksh + 4 Kf``
 
-    S = 2 K                      (two faces)
+    S = 2 (K + Kbetween c)       (two faces and the braces)
     B = t^2 K / 2                (faces at z = +-t / 2, strained by -+ kappa t / 2)
 
 and, for the springs in Table 1's proportions ``rs : rsh : rf``,
 
     Kstructure = K rs / (rs + rsh + 4 rf)    (and Kshear, Kflex alike)
-    thickness  = t = sqrt(2 B / K) = 2 sqrt(B / S)
+    thickness  = t = sqrt(2 B / K)
     mass       = q side^2,  Cdamping = damping_rate * mass.
 
-Neither depends on the lattice's spacing: a finer or coarser lattice is the same
-material.
+``t`` and ``c`` depend on each other (and ``Kbetween`` on ``Kstructure`` where it is not
+given): they are solved together. The stiffness and thickness then depend on the
+spacing only through ``c``, which is 1 to within ``(t / h)^2`` for a thin sheet; the
+material's ``S`` and ``B`` are the lattice's on every lattice.
 """
 
 from __future__ import annotations
@@ -31,21 +38,51 @@ from typing import Any
 DERIVED = ("mass", "Cdamping", "Kstructure", "Kshear", "Kflex", "thickness")
 
 
-def lattice_values(material: dict[str, Any], side: float) -> dict[str, float]:
+#: Fixed-point passes of the thickness and the braces' tilt, and the relative change that
+#: ends them (thin sheets settle in two: their braces barely tilt).
+SOLVE_PASSES = 200
+SOLVE_TOLERANCE = 1e-13
+
+
+class MaterialError(ValueError):
+    """A material that no lattice of the given braces can have."""
+
+
+def lattice_values(material: dict[str, Any], side: float, spacing: float,
+                   between: float | None) -> dict[str, float]:
     """The lattice fields (:data:`DERIVED`) of a sheet of ``side`` [m] of ``material``
-    (:class:`ShellMaterial`'s fields, validated, defaults filled in)."""
+    (:class:`ShellMaterial`'s fields, validated, defaults filled in), on a lattice of
+    ``spacing`` [m] whose braces between the faces are ``between`` [N/m] (None: as
+    stiff as its structural springs, ``Kbetween``'s default)."""
     rs, rsh, rf = material["spring_ratio"]
-    springs = 0.5 * material["stretch_stiffness"]
     norm = rs + rsh + 4.0 * rf
+    half_stretch = 0.5 * material["stretch_stiffness"]
+    bending = material["bending_stiffness"]
+    tilt = 1.0  # c: the braces' share of a structural spring, h^2 / (h^2 + t^2)
+    for _ in range(SOLVE_PASSES):
+        if between is None:  # Kbetween = Kstructure = K rs / norm
+            faces = half_stretch / (1.0 + tilt * rs / norm)
+        else:
+            faces = half_stretch - between * tilt
+        if faces <= 0.0:
+            raise MaterialError(
+                f"lattice.Kbetween = {between:g} N/m carries more than the sheet's stretch "
+                f"stiffness ({material['stretch_stiffness']:g} N/m) leaves the faces: the "
+                f"braces between the faces take {2 * between * tilt:g} N/m of it; give "
+                f"lattice.Kbetween < {half_stretch / tilt:g} N/m")
+        thickness = math.sqrt(2.0 * bending / faces)
+        settled = spacing**2 / (spacing**2 + thickness**2)
+        if abs(settled - tilt) <= SOLVE_TOLERANCE * tilt:
+            break
+        tilt = settled
     mass = material["areal_density"] * side * side
     return {
         "mass": mass,
         "Cdamping": material["damping_rate"] * mass,
-        "Kstructure": springs * rs / norm,
-        "Kshear": springs * rsh / norm,
-        "Kflex": springs * rf / norm,
-        "thickness": 2.0 * math.sqrt(material["bending_stiffness"]
-                                     / material["stretch_stiffness"]),
+        "Kstructure": faces * rs / norm,
+        "Kshear": faces * rsh / norm,
+        "Kflex": faces * rf / norm,
+        "thickness": thickness,
     }
 
 
