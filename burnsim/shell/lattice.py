@@ -18,7 +18,8 @@ over the springs per unit area gives
     B = t^2 (Kstructure + Kshear + 4 Kflex) / 2        [N m]
 
 (:func:`bending_stiffness`); the springs between the faces keep the couples
-normal to the mid-surface and add nothing to first order.
+normal to the mid-surface and add nothing to it to first order (they do carry
+stretch: :mod:`burnsim.config.material` counts their share).
 """
 
 from __future__ import annotations
