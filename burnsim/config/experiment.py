@@ -99,6 +99,7 @@ class Experiment(Strict):
             return data  # the field errors are reported where they are
         if isinstance(side, bool) or not isinstance(side, (int, float)) or side <= 0:
             return data  # so is a bad side
+        # the braces' tilt on the finer of the two spacings (every scene's lattice is square)
         count = max(lattice.get("nx", Lattice.model_fields["nx"].default),
                     lattice.get("ny", Lattice.model_fields["ny"].default))
         between = lattice.get("Kbetween")

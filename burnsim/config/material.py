@@ -66,9 +66,9 @@ def lattice_values(material: dict[str, Any], side: float, spacing: float,
             faces = half_stretch - between * tilt
         if faces <= 0.0:
             raise MaterialError(
-                f"lattice.Kbetween = {between:g} N/m carries more than the sheet's stretch "
-                f"stiffness ({material['stretch_stiffness']:g} N/m) leaves the faces: the "
-                f"braces between the faces take {2 * between * tilt:g} N/m of it; give "
+                f"lattice.Kbetween = {between:g} N/m leaves the faces no stretch: the braces "
+                f"between the faces would carry {2 * between * tilt:g} N/m of the material's "
+                f"{material['stretch_stiffness']:g} N/m stretch stiffness; give "
                 f"lattice.Kbetween < {half_stretch / tilt:g} N/m")
         thickness = math.sqrt(2.0 * bending / faces)
         settled = spacing**2 / (spacing**2 + thickness**2)
