@@ -208,7 +208,8 @@ class Lattice(Strict):
         None, gt=0.0, le=1e9,
         description="springs between the faces, straight and crossed [N/m]; they keep the "
                     "couples across the mid-surface so the faces carry bending; unset = "
-                    "Kstructure")
+                    "Kstructure. With a [lattice.material] they carry part of its stretch "
+                    "stiffness S and must stay below S / 2 (the faces take the rest)")
     alpha: float = Field(
         0.0, ge=-1e6, le=1e6,
         description="heat deformation coefficient, eq. (6): shrinkage of a face per unit of "
