@@ -96,18 +96,19 @@ def _cell_normals(centres):
         up, down = min(r + 1, rows - 1), max(r - 1, 0)
         for c in range(cols):
             right, left = min(c + 1, cols - 1), max(c - 1, 0)
-            # np.gradient's differences: central inside, one-sided at the edges.
-            ux = (centres[r, right, 0] - centres[r, left, 0]) / (right - left)
-            uy = (centres[r, right, 1] - centres[r, left, 1]) / (right - left)
-            uz = (centres[r, right, 2] - centres[r, left, 2]) / (right - left)
-            vx = (centres[up, c, 0] - centres[down, c, 0]) / (up - down)
-            vy = (centres[up, c, 1] - centres[down, c, 1]) / (up - down)
-            vz = (centres[up, c, 2] - centres[down, c, 2]) / (up - down)
+            # np.gradient's differences, central inside and one-sided at the edges, left
+            # undivided by their spans: that scales x_u x x_v by a positive factor only.
+            ux = centres[r, right, 0] - centres[r, left, 0]
+            uy = centres[r, right, 1] - centres[r, left, 1]
+            uz = centres[r, right, 2] - centres[r, left, 2]
+            vx = centres[up, c, 0] - centres[down, c, 0]
+            vy = centres[up, c, 1] - centres[down, c, 1]
+            vz = centres[up, c, 2] - centres[down, c, 2]
             nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-            length = max(math.sqrt(nx * nx + ny * ny + nz * nz), 1e-300)
-            normals[r, c, 0] = nx / length
-            normals[r, c, 1] = ny / length
-            normals[r, c, 2] = nz / length
+            scale = 1.0 / max(math.sqrt(nx * nx + ny * ny + nz * nz), 1e-300)
+            normals[r, c, 0] = nx * scale
+            normals[r, c, 1] = ny * scale
+            normals[r, c, 2] = nz * scale
     return normals
 
 
@@ -120,16 +121,32 @@ def cell_normals(centres: np.ndarray) -> np.ndarray:
     return _cell_normals(np.ascontiguousarray(centres, dtype=np.float64))
 
 
+@njit(cache=True, error_model="numpy")
+def _slope_squared(normals, rest_normals, most):
+    grad2 = np.empty(normals.shape[0])
+    for k in range(normals.shape[0]):
+        cos = abs(normals[k, 0] * rest_normals[k, 0] + normals[k, 1] * rest_normals[k, 1]
+                  + normals[k, 2] * rest_normals[k, 2])
+        sin2 = min(max(1.0 - cos * cos, 0.0), 1.0)
+        grad2[k] = most if sin2 >= most * cos * cos else sin2 / (cos * cos)
+    return grad2
+
+
+#: ``grad^2`` where the sheet stands on edge (``cos = 0``) [1]: large enough that any
+#: ``Cv > 0`` stalls the fire there, finite so ``Cv = 0`` still gives ``V0``.
+ON_EDGE_SLOPE2 = 1e12
+
+
 def slope_squared(normals: np.ndarray, rest_normals: np.ndarray) -> np.ndarray:
     """``grad^2 = tan^2`` of the angle between each normal and its rest normal [1].
 
-    Shapes ``(N, M, 3)`` in, ``(N, M)`` out; capped at 1e12 where the sheet stands
-    on edge (so ``Cv = 0`` still gives ``V0``, never NaN).
+    Shapes ``(N, M, 3)`` in, ``(N, M)`` out, in one compiled pass; ON_EDGE_SLOPE2 where the
+    sheet stands on edge (so ``Cv = 0`` still gives ``V0``, never NaN).
     """
-    cos = np.abs(np.sum(normals * rest_normals, axis=-1))
-    sin2 = np.clip(1.0 - cos**2, 0.0, 1.0)
-    with np.errstate(divide="ignore"):
-        return np.minimum(sin2 / cos**2, 1e12)
+    shape = normals.shape[:-1]
+    return _slope_squared(np.ascontiguousarray(normals, np.float64).reshape(-1, 3),
+                          np.ascontiguousarray(rest_normals, np.float64).reshape(-1, 3),
+                          ON_EDGE_SLOPE2).reshape(shape)
 
 
 def spread_speed(base: np.ndarray, Cv: float, grad2: np.ndarray) -> np.ndarray:

@@ -6,6 +6,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
+from numba import njit
 
 from burnsim.fire import cells
 from burnsim.run.model import Model
@@ -84,12 +85,22 @@ def lattice_strain(lattice: LatticeModel, ls: LatticeState) -> dict[str, float]:
     return {
         "strain_max": float(every.max()),
         "strain_mean": float(size.mean()),
-        "strain_p95": float(np.percentile(size, 95)),
+        "strain_p95": percentile95(size),
         "overstretched": float(np.mean(every > OVERSTRETCH)),
         **_strain_summary("sheet_", sheet),
         "corner_strain_max": _or_zero(corner, np.max),
         "corner_overstretched": float(np.mean(corner > OVERSTRETCH)) if corner.size else 0.0,
     }
+
+
+def percentile95(values: np.ndarray) -> float:
+    """The 95th percentile of ``values`` (N,), N > 0, interpolated linearly between the
+    closest ranks as ``np.percentile`` does, found by a partition instead of a sort."""
+    position = 0.95 * (values.size - 1)
+    below = int(position)
+    above = min(below + 1, values.size - 1)
+    ranked = np.partition(values, (below, above))
+    return float(ranked[below] + (ranked[above] - ranked[below]) * (position - below))
 
 
 def _strain_summary(prefix: str, strain: np.ndarray) -> dict[str, float]:
@@ -99,7 +110,7 @@ def _strain_summary(prefix: str, strain: np.ndarray) -> dict[str, float]:
                                                   "overstretched")}
     return {f"{prefix}strain_max": float(strain.max()),
             f"{prefix}strain_mean": float(size.mean()),
-            f"{prefix}strain_p95": float(np.percentile(size, 95)),
+            f"{prefix}strain_p95": percentile95(size),
             f"{prefix}overstretched": float(np.mean(strain > OVERSTRETCH))}
 
 
@@ -126,15 +137,9 @@ def kinetic_energy(model: Model, state: State) -> float:
     return float(0.5 * np.sum(ls.mass * np.sum(ls.velocities**2, axis=1)))
 
 
-def _normal_displacement(model: Model, state: State) -> np.ndarray:
-    """Normal displacement of the cells still on the sheet (burnt ones have left it)."""
-    present = model.grid.unpad(state.cells.state) != cells.BURNT
-    return normal_displacement(model, model.grid.unpad(state.centres))[present]
-
-
 def normal_displacement(model: Model, centres: np.ndarray) -> np.ndarray:
     """Displacement ``(N, M)`` [m] of cell centres ``(N, M, 3)`` along their rest normals."""
-    return np.sum((centres - model.rest_centres) * model.rest_normals, axis=-1)
+    return np.einsum("...k,...k->...", centres - model.rest_centres, model.rest_normals)
 
 
 def comparison(model: Model, state: State) -> dict[str, float]:
@@ -151,14 +156,36 @@ def comparison(model: Model, state: State) -> dict[str, float]:
     return found
 
 
+@njit(cache=True, error_model="numpy")
+def _displacement_summary(centres, rest_centres, rest_normals, present):
+    farthest, highest, total, count = 0.0, -np.inf, 0.0, 0
+    for r in range(centres.shape[0]):
+        for c in range(centres.shape[1]):
+            if not present[r, c]:
+                continue
+            moved = ((centres[r, c, 0] - rest_centres[r, c, 0]) * rest_normals[r, c, 0]
+                     + (centres[r, c, 1] - rest_centres[r, c, 1]) * rest_normals[r, c, 1]
+                     + (centres[r, c, 2] - rest_centres[r, c, 2]) * rest_normals[r, c, 2])
+            farthest = max(farthest, abs(moved))
+            highest = max(highest, moved)
+            total += moved
+            count += 1
+    if count == 0:
+        return 0.0, 0.0, 0.0
+    return farthest, highest, total / count
+
+
 def displacement_statistics(model: Model, state: State) -> dict[str, float]:
-    """From one evaluation of the cells' displacement along their rest normals (cells not
-    burnt; 0 once all have burnt) [m]: ``max_out_of_plane``, the largest either way;
-    ``lift``, the largest rise of the material still on the sheet (how far a curl lifts
-    it); ``mean_height``, the mean."""
-    moved = _normal_displacement(model, state)
-    return {"max_out_of_plane": _or_zero(np.abs(moved), np.max),
-            "lift": _or_zero(moved, np.max), "mean_height": _or_zero(moved, np.mean)}
+    """From one pass over the cells' displacement along their rest normals (cells not
+    burnt, :func:`normal_displacement`; 0 once all have burnt) [m]: ``max_out_of_plane``,
+    the largest either way; ``lift``, the largest rise of the material still on the sheet
+    (how far a curl lifts it); ``mean_height``, the mean. A compiled loop: it runs after
+    every step."""
+    grid = model.grid
+    farthest, highest, mean = _displacement_summary(
+        grid.unpad(state.centres), model.rest_centres, model.rest_normals,
+        grid.unpad(state.cells.state) != cells.BURNT)
+    return {"max_out_of_plane": farthest, "lift": highest, "mean_height": mean}
 
 
 def _or_zero(values: np.ndarray, reduce: Callable[[np.ndarray], float]) -> float:

@@ -55,7 +55,7 @@ def deform(weights_x: np.ndarray, weights_y: np.ndarray, lattice: np.ndarray) ->
     the points' rest coordinates; the mid-plane of the two layers is deformed.
     """
     mid = 0.5 * (lattice[0] + lattice[1])
-    return np.einsum("aj,jic,bi->abc", weights_y, mid, weights_x, optimize=True)
+    return np.stack([weights_y @ mid[..., axis] @ weights_x.T for axis in range(3)], axis=-1)
 
 
 def deform_at(weights_x: np.ndarray, weights_y: np.ndarray, rows: np.ndarray,

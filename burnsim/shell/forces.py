@@ -41,10 +41,20 @@ def spring_forces(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray,
     return force
 
 
+@njit(cache=True, error_model="numpy")
+def _spring_strain(x, springs, rest_length):
+    strain = np.empty(springs.shape[0])
+    for s in range(springs.shape[0]):
+        a, b = springs[s, 0], springs[s, 1]
+        dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+        strain[s] = (math.sqrt(dx * dx + dy * dy + dz * dz) - rest_length[s]) / rest_length[s]
+    return strain
+
+
 def spring_strain(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray) -> np.ndarray:
-    """Strain ``(l - l0) / l0`` [1] per spring (S,)."""
-    length = np.linalg.norm(x[springs[:, 1]] - x[springs[:, 0]], axis=1)
-    return (length - rest_length) / rest_length
+    """Strain ``(l - l0) / l0`` [1] per spring (S,), in one compiled pass over the springs."""
+    return _spring_strain(np.asarray(x, np.float64), np.asarray(springs, np.int64),
+                          np.asarray(rest_length, np.float64))
 
 
 def gravity_force(mass: np.ndarray, gravity: np.ndarray) -> np.ndarray:
