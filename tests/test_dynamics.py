@@ -184,3 +184,31 @@ def test_a_step_fraction_outside_its_range_is_refused():
         with pytest.raises(ConfigError) as refused:
             load_experiment("silk", [f"integrator.step_fraction={bad}"])
         assert "integrator.step_fraction" in str(refused.value)
+
+
+@pytest.mark.parametrize("name", ["paper", "cloth"])
+def test_the_stencil_gives_each_spring_s_force(name):
+    """The symplectic substeps' springs (grouped by index offset, by coordinate) give the
+    forces of the list of springs, on a scene's lattice moved at random and on springs
+    that share their first vertex and offset (each in a slot of its own)."""
+    from burnsim.config.files import load_experiment
+    from burnsim.shell.stencil import add_stencil_forces, spring_stencil
+
+    _, state, dyn = lattice_scene(load_experiment(name))
+    rng = np.random.default_rng(4)
+    x = state.lattice.positions + 0.002 * rng.standard_normal(state.lattice.positions.shape)
+    doubled = np.concatenate([dyn.springs, dyn.springs[:40, ::-1]])
+    rest = np.concatenate([dyn.rest_length, 0.5 * dyn.rest_length[:40]])
+    stiffness = np.concatenate([dyn.stiffness, rng.uniform(1.0, 9.0, 40)])
+    for springs, length, k in ((dyn.springs, dyn.rest_length, dyn.stiffness),
+                               (doubled, rest, stiffness)):
+        stencil = spring_stencil(springs, len(x))
+        force = np.zeros((3, len(x)))
+        add_stencil_forces(np.ascontiguousarray(x.T), stencil.offsets,
+                           stencil.slots(k, 0.0), stencil.slots(length, 1.0), force,
+                           np.empty_like(force))
+        expected = spring_forces(x, springs, length, k)
+        np.testing.assert_allclose(force.T, expected, rtol=0,
+                                   atol=1e-12 * np.abs(expected).max())
+    assert len(spring_stencil(doubled, len(x)).offsets) > len(
+        spring_stencil(dyn.springs, len(x)).offsets)

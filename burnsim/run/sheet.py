@@ -156,7 +156,8 @@ def dynamics(lattice: LatticeModel, ls: LatticeState) -> Dynamics:
     physics = lattice.physics
     inverse = np.where(lattice.pinned, 0.0, 1.0 / ls.mass)
     return Dynamics(mass=ls.mass, inverse_mass=inverse, damping=physics.damping_rate * ls.mass,
-                    springs=lattice.springs, rest_length=ls.rest_length,
+                    springs=lattice.springs, stencil=lattice.stencil,
+                    rest_length=ls.rest_length,
                     stiffness=lattice.stiffness * ls.spring_weight,
                     ground=physics.ground, stretch_limit=physics.stretch_limit,
                     stretch_passes=physics.stretch_passes,

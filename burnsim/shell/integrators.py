@@ -21,12 +21,12 @@ from numba import njit
 
 from burnsim.shell.contact import separate_couples
 from burnsim.shell.forces import (
-    add_spring_forces,
     damping_force,
     ground_contact,
     limit_stretch,
     spring_forces,
 )
+from burnsim.shell.stencil import SpringStencil, add_stencil_forces, spring_stencil
 
 #: The share of symplectic Euler's stable step (``h omega < 2``) a substep takes by default.
 SAFETY = 0.9
@@ -34,7 +34,7 @@ SAFETY = 0.9
 #: with the last step's mode (warm: the iteration goes on from step to step), and the factor
 #: its estimate is raised by (it converges from below: on the scenes' lattices 30 iterations
 #: come within 2%; the rest is room for the frequency to rise within a step as the springs
-#: turn and stretch).
+#: turn and stretch: at 1.1, a coarse 9^2 lattice strained by 60% blows up in 3 s).
 POWER_ITERATIONS = 30
 WARM_ITERATIONS = 8
 UNDERESTIMATE = 1.25
@@ -64,6 +64,9 @@ class Dynamics:
         contact_pairs: (K, 2) int64 couples that may touch within the step
             (:mod:`burnsim.shell.contact`), held ``contact_distance`` [m] apart in every
             symplectic substep; None without self-contact.
+        stencil: the springs grouped for the symplectic substeps
+            (:mod:`burnsim.shell.stencil`), built once with the lattice; None to group
+            them in each step.
     """
 
     mass: np.ndarray
@@ -79,6 +82,7 @@ class Dynamics:
     drag_blocks: np.ndarray | None = None
     contact_pairs: np.ndarray | None = None
     contact_distance: float = 0.0
+    stencil: SpringStencil | None = None
 
 
 def stiffness_per_vertex(dyn: Dynamics) -> np.ndarray:
@@ -224,12 +228,15 @@ def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _symplectic_substeps(x, v, external, springs, rest_length, stiffness, inverse_mass,
+def _symplectic_substeps(x, v, external, offsets, stiffness, rest_length, inverse_mass,
                          damping_factor, h, substeps, ground, drag, contact_pairs,
                          contact_distance, contact_rate):
-    count = x.shape[0]
+    """The substeps on positions, velocities and outer forces stored by coordinate, (3, V),
+    the springs as :mod:`burnsim.shell.stencil` slots (G, V)."""
+    count = x.shape[1]
     half = count // 2
     force = np.empty_like(x)
+    pull = np.empty_like(x)
     start = v.copy()
     for _ in range(substeps):
         force[:] = external
@@ -237,32 +244,33 @@ def _symplectic_substeps(x, v, external, springs, rest_length, stiffness, invers
         for i in range(drag.shape[0]):
             for a in range(3):
                 for b in range(3):
-                    force[i, a] -= drag[i, a, b] * (v[i, b] - start[i, b])
-        add_spring_forces(x, springs, rest_length, stiffness, force)
-        for i in range(count):
-            scale = h * inverse_mass[i]
-            for axis in range(3):
-                v[i, axis] = (v[i, axis] + scale * force[i, axis]) * damping_factor[i]
+                    force[a, i] -= drag[i, a, b] * (v[b, i] - start[b, i])
+        add_stencil_forces(x, offsets, stiffness, rest_length, force, pull)
+        for axis in range(3):
+            for i in range(count):
+                v[axis, i] = (v[axis, i] + h * inverse_mass[i] * force[axis, i]) * (
+                    damping_factor[i])
         if contact_pairs.shape[0]:
-            separate_couples(x, v, inverse_mass, contact_pairs, contact_distance,
+            separate_couples(x.T, v.T, inverse_mass, contact_pairs, contact_distance,
                              contact_rate)
-        for i in range(count):
-            for axis in range(3):
-                x[i, axis] += h * v[i, axis]
+        for axis in range(3):
+            for i in range(count):
+                x[axis, i] += h * v[axis, i]
         # The table pushes every couple that reaches below it back up as a whole (its
         # faces keep their distance) and stops its fall, in every substep.
         for c in range(half):
-            low = min(x[c, 2], x[c + half, 2])
+            low = min(x[2, c], x[2, c + half])
             if low < ground:
                 for i in (c, c + half):
-                    x[i, 2] += ground - low
-                    v[i, 2] = max(v[i, 2], 0.0)
+                    x[2, i] += ground - low
+                    v[2, i] = max(v[2, i], 0.0)
 
 
 def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> None:
     """Semi-implicit Euler with implicit damping in ``substeps`` equal substeps, in place:
     per substep ``h``, ``v = (v + h F(x) / m) / (1 + h c / m)``, ``x += h v`` (a compiled
-    loop over the substeps and springs: the cost is substeps x springs). The ground
+    loop over the substeps, the springs taken as a stencil, :mod:`burnsim.shell.stencil`:
+    the cost is substeps x springs). The ground
     plane acts in every substep, so a sheet on a table never sinks into it within a step,
     and the outer forces follow the velocity through their derivative ``-dF/dv``
     (``dyn.drag_blocks``, the wind's drag): ``F = F0 - D (v - v0)`` in every substep, so a
@@ -274,10 +282,12 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
     """
     h = dt / substeps
     damping = 1.0 / (1.0 + h * dyn.damping * dyn.inverse_mass)
-    _symplectic_substeps(x, v, np.ascontiguousarray(external, np.float64),
-                         np.ascontiguousarray(dyn.springs),
-                         np.asarray(dyn.rest_length, np.float64),
-                         np.asarray(dyn.stiffness, np.float64),
+    stencil = dyn.stencil if dyn.stencil is not None else spring_stencil(dyn.springs, len(x))
+    positions = np.ascontiguousarray(x.T, np.float64)
+    velocities = np.ascontiguousarray(v.T, np.float64)
+    _symplectic_substeps(positions, velocities, np.ascontiguousarray(external.T, np.float64),
+                         stencil.offsets, stencil.slots(dyn.stiffness, 0.0),
+                         stencil.slots(dyn.rest_length, 1.0),
                          np.asarray(dyn.inverse_mass, np.float64), damping, float(h),
                          int(substeps), -np.inf if dyn.ground is None else float(dyn.ground),
                          np.zeros((0, 3, 3)) if dyn.drag_blocks is None
@@ -285,6 +295,8 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
                          np.zeros((0, 2), np.int64) if dyn.contact_pairs is None
                          else np.ascontiguousarray(dyn.contact_pairs, np.int64),
                          float(dyn.contact_distance), 1.0 / dt)
+    x[...] = positions.T
+    v[...] = velocities.T
     _constrain(x, v, dyn, dt)
 
 

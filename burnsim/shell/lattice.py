@@ -32,6 +32,7 @@ from scipy import sparse
 from burnsim.config import Experiment
 from burnsim.fire.grid import Grid
 from burnsim.shell import ffd
+from burnsim.shell.stencil import SpringStencil, spring_stencil
 
 STRUCTURAL, SHEAR, FLEXION, BETWEEN = 0, 1, 2, 3
 
@@ -133,6 +134,7 @@ class LatticeModel:
         nx, ny: lattice cells per side.
         rest: (V, 3) float64 [m] rest positions, V = 2 (nx + 1)(ny + 1).
         springs: (S, 2) int64 vertex pairs.
+        stencil: the springs by index offset (:mod:`burnsim.shell.stencil`).
         rest_length: (S,) float64 [m] initial rest lengths.
         stiffness: (S,) float64 [N/m], the kind's times the spring's :func:`area_share`.
         kind: (S,) int8 STRUCTURAL / SHEAR / FLEXION / BETWEEN.
@@ -165,6 +167,7 @@ class LatticeModel:
     ny: int
     rest: np.ndarray
     springs: np.ndarray
+    stencil: SpringStencil
     rest_length: np.ndarray
     stiffness: np.ndarray
     kind: np.ndarray
@@ -340,18 +343,17 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     spec = config.lattice
     side = config.sheet.side
     nx, ny = spec.nx, spec.ny
-    xs = np.linspace(0.0, side, nx + 1)
-    ys = np.linspace(0.0, side, ny + 1)
-    yy, xx = np.meshgrid(ys, xs, indexing="ij")
+    yy, xx = np.meshgrid(np.linspace(0.0, side, ny + 1), np.linspace(0.0, side, nx + 1),
+                         indexing="ij")
     half = 0.5 * spec.thickness
-    rest = np.stack([np.stack([xx, yy, np.full_like(xx, z)], axis=-1) for z in (-half, half)])
-    rest = rest.reshape(-1, 3)
+    rest = np.stack([np.stack([xx, yy, np.full_like(xx, z)], axis=-1)
+                     for z in (-half, half)]).reshape(-1, 3)
     springs, kind = _spring_lists(nx, ny)
-    rest_length = np.linalg.norm(rest[springs[:, 0]] - rest[springs[:, 1]], axis=1)
     k_between = spec.Kbetween if spec.Kbetween is not None else spec.Kstructure
     k_of_kind = np.array([spec.Kstructure, spec.Kshear, spec.Kflex, k_between])
     per_layer = (nx + 1) * (ny + 1)
     rest_delta = rest[springs[:, 1]] - rest[springs[:, 0]]
+    rest_length = np.linalg.norm(rest_delta, axis=1)
     planar = np.linalg.norm(rest_delta[:, :2], axis=1)
     direction2 = np.where(planar[:, None] > 0, rest_delta[:, :2] / np.maximum(
         planar[:, None], 1e-300), 0.0) ** 2
@@ -379,9 +381,9 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     corners = np.arange(grid.rows + 1) * grid.spacing / side
     centres = (np.arange(grid.rows) + 0.5) / grid.rows
     return LatticeModel(
-        nx=nx, ny=ny, rest=rest, springs=springs, rest_length=rest_length,
-        stiffness=k_of_kind[kind] * area_share(spring_couples, nx, ny), kind=kind,
-        spring_span=span_weights(spring_couples, nx, ny), spring_planar=planar,
+        nx=nx, ny=ny, rest=rest, springs=springs, stencil=spring_stencil(springs, len(rest)),
+        rest_length=rest_length, stiffness=k_of_kind[kind] * area_share(spring_couples, nx, ny),
+        kind=kind, spring_span=span_weights(spring_couples, nx, ny), spring_planar=planar,
         spring_rise=np.abs(rest_delta[:, 2]),
         spring_height=0.5 * (rest[springs[:, 0], 2] + rest[springs[:, 1], 2]),
         spring_direction2=direction2, mid_edges=mid_edges,
