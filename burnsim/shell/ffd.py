@@ -64,6 +64,11 @@ def deform_at(weights_x: np.ndarray, weights_y: np.ndarray, rows: np.ndarray,
     whose basis rows are ``weights_y[rows]``, ``weights_x[cols]`` (K,), from the lattice
     ``(2, ny + 1, nx + 1, 3)`` [m]; the normal follows the couples' bottom-to-top axes."""
     wy, wx = weights_y[rows], weights_x[cols]
-    mid = np.einsum("kj,jic,ki->kc", wy, 0.5 * (lattice[0] + lattice[1]), wx, optimize=True)
-    up = np.einsum("kj,jic,ki->kc", wy, lattice[1] - lattice[0], wx, optimize=True)
+
+    def at(layer: np.ndarray) -> np.ndarray:
+        # the sum over j (By) as one matrix product, then each point's own weights over i (Bx)
+        along = (wy @ layer.reshape(layer.shape[0], -1)).reshape(len(wy), layer.shape[1], 3)
+        return np.einsum("kic,ki->kc", along, wx)
+
+    mid, up = at(0.5 * (lattice[0] + lattice[1])), at(lattice[1] - lattice[0])
     return mid, up / np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-300)

@@ -29,44 +29,50 @@ What is left out of Melek and Keyser: their fluid-driven flames and their
 temperature-driven bending of the FFD blocks; the fire here is ours, the
 same fire for both models.
 
-Cost: one vectorised rotation per lattice line outward from the origin (a
-loop over the ``nx + ny`` fold lines, each a whole column or row at once).
+Cost: a compiled loop over the ``nx + ny`` fold lines outward from the origin and, for
+each, the couples it turns.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 
-def rotate(points: np.ndarray, pivot: np.ndarray, axis: np.ndarray,
-           angle: np.ndarray) -> np.ndarray:
-    """Rotate ``points`` (..., K, 3) about lines through ``pivot`` (K, 3) along unit
-    ``axis`` (K, 3) by ``angle`` (K,) [rad] (Rodrigues' formula)."""
-    r = points - pivot
-    cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
-    along = np.sum(axis * r, axis=-1, keepdims=True)
-    return pivot + r * cos + np.cross(axis, r) * sin + axis * along * (1.0 - cos)
+@njit(cache=True, error_model="numpy")
+def _fold_columns(folded, angles, origin):
+    rows, columns = folded.shape[1], folded.shape[2]
+    for step in (1, -1):
+        c = origin + step
+        while 0 <= c < columns:
+            fold = c - step  # the couple whose line turns column c and beyond
+            first, last = (c, columns) if step > 0 else (0, c + 1)
+            for r in range(rows):
+                mid = 0.5 * (folded[0, r, fold] + folded[1, r, fold])
+                up = folded[1, r, fold] - folded[0, r, fold]
+                arm = 0.5 * (folded[0, r, c] + folded[1, r, c]) - mid
+                axis = np.cross(arm, up)
+                axis /= max(np.sqrt(np.sum(axis * axis)), 1e-300)
+                cos, sin = np.cos(angles[r, fold]), np.sin(angles[r, fold])
+                for layer in range(2):
+                    for q in range(first, last):
+                        # Rodrigues' formula about the line through mid along axis
+                        arm_q = folded[layer, r, q] - mid
+                        along = np.sum(axis * arm_q)
+                        folded[layer, r, q] = (mid + arm_q * cos + np.cross(axis, arm_q) * sin
+                                               + axis * along * (1.0 - cos))
+            c += step
 
 
 def fold_columns(lattice: np.ndarray, angles: np.ndarray, origin: int) -> np.ndarray:
     """Fold a lattice ``(2, R, C, 3)`` [m] along its column index, outward from column
     ``origin``: the fold at column ``c`` turns every column beyond it (away from the
-    origin) by ``angles[:, c]`` (R, C) [rad] toward the top face. Returns a new array."""
-    folded = lattice.copy()
-    columns = lattice.shape[2]
-    for step in (1, -1):
-        c = origin + step
-        while 0 <= c < columns:
-            fold = c - step  # the couple whose line turns column c and beyond
-            mid = 0.5 * (folded[0, :, fold] + folded[1, :, fold])
-            up = folded[1, :, fold] - folded[0, :, fold]
-            arm = 0.5 * (folded[0, :, c] + folded[1, :, c]) - mid
-            axis = np.cross(arm, up)
-            axis /= np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-300)
-            beyond = slice(c, None) if step > 0 else slice(0, c + 1)
-            part = np.moveaxis(folded[:, :, beyond], 2, 0)  # (beyond, 2, R, 3)
-            folded[:, :, beyond] = np.moveaxis(rotate(part, mid, axis, angles[:, fold]), 0, 2)
-            c += step
+    origin) by ``angles[:, c]`` (R, C) [rad] toward the top face, a rigid rotation
+    (Rodrigues' formula) about the line through the fold couple's mid-point, across its
+    row's arm and its couple's axis. Returns a new array (a compiled loop over the fold
+    lines and the couples they turn)."""
+    folded = np.array(lattice, dtype=np.float64, order="C")
+    _fold_columns(folded, np.ascontiguousarray(angles, np.float64), int(origin))
     return folded
 
 
