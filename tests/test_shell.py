@@ -207,6 +207,25 @@ def test_inverted_couples_counts_faces_that_swapped_sides_and_nothing_else():
     assert inverted_couples(pinned, state) == 1
 
 
+def test_a_couple_on_the_rim_of_a_burnt_hole_is_inverted_by_its_faces_not_by_the_ash():
+    """The normal on the rim of a hole comes from the sheet left, as on the sheet's edge: ash
+    blown back over the rim (which turns a central difference through it) inverts nothing;
+    the rim couple's own faces swapped do."""
+    from burnsim.run.metrics import inverted_couples
+
+    model, state, _ = lattice_scene(lattice_config(n=8))
+    lattice, ls = model.lattice, state.lattice
+    ash = 4 * (lattice.nx + 1) + 5  # couple (i=5, j=4); its neighbour (i=4, j=4) is the rim
+    ls.burnt_per_area[ash] = lattice.cells_per_area[ash]
+    layers = ls.positions.reshape(lattice.grid_shape()).copy()
+    layers[:, 4, 5, 0] -= 3 * lattice.spacing[0]  # the ash lies beyond the rim's other side
+    ls.positions = layers.reshape(-1, 3)
+    assert inverted_couples(model, state) == 0
+    layers[0, 4, 4], layers[1, 4, 4] = layers[1, 4, 4].copy(), layers[0, 4, 4].copy()
+    ls.positions = layers.reshape(-1, 3)
+    assert inverted_couples(model, state) == 1
+
+
 def test_crossings_find_a_sheet_folded_through_itself_and_nothing_else():
     """A flat sheet and one rolled 0.9 of a turn: no crossing; the right half folded back
     over the left in a wave that passes through it: crossings."""

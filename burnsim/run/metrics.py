@@ -13,6 +13,7 @@ from burnsim.run.model import Model
 from burnsim.run.state import LatticeState, State
 from burnsim.shell import ffd
 from burnsim.shell.forces import spring_strain
+from burnsim.shell.geometry import sheet_normals
 from burnsim.shell.lattice import LatticeModel
 from burnsim.shell.materials import material_share
 
@@ -210,21 +211,25 @@ def evaluate(model: Model, state: State) -> dict[str, float]:
 def inverted_couples(model: Model, state: State) -> float:
     """Free couples whose faces have swapped sides [1]: the couple's vector from its bottom
     to its top vertex points against the mid-surface normal there (``d/dx x d/dy`` of the
-    couples' midpoints, by central differences, one-sided at the edges). At rest every
+    couples' midpoints, by central differences, one-sided at the edges:
+    :func:`burnsim.shell.geometry.sheet_normals`). At rest every
     couple's top lies along the normal; a shell whose faces cross has turned a bend or a
     clamp into a hinge, which a sheet of paper or cloth never does. Pinned couples are held
     as the clamp holds them and are not counted (where a floppy strip leaves its clamp
     straight down, the one-sided normal there turns with the strip, not with the clamp);
     nor are couples with less than LIVE_SPRING of their material left, as in the strain
-    statistics (ash has no faces to swap)."""
+    statistics (ash has no faces to swap). The sheet ends where its material does: the
+    differences take only couples with material (a couple on the rim of a burnt hole has a
+    one-sided normal, as on the sheet's edge, not one from the ash beyond it), and a couple
+    with no such neighbour along x or along y has no normal and is not counted."""
     lattice, ls = model.lattice, state.lattice
     bottom, top = ls.positions.reshape(lattice.grid_shape())
     mid = 0.5 * (bottom + top)
-    along_y, along_x = np.gradient(mid, axis=(0, 1))
-    normal = np.cross(along_x, along_y)
     free = ~lattice.pinned.reshape(lattice.grid_shape()[:3]).all(axis=0)
     share = material_share(ls.burnt_per_area, lattice.cells_per_area)[:lattice.couples]
-    counted = free & (share.reshape(free.shape) >= LIVE_SPRING)
+    live = share.reshape(free.shape) >= LIVE_SPRING
+    normal, defined = sheet_normals(mid, live)
+    counted = free & live & defined
     turned = np.einsum("ijk,ijk->ij", top - bottom, normal) <= 0.0
     return float(np.count_nonzero(turned & counted))
 

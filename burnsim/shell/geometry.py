@@ -1,4 +1,4 @@
-"""The mid-surface as a triangle mesh, and where it passes through itself.
+"""The mid-surface: its normals, as a triangle mesh, and where it passes through itself.
 
 A sheet must never pass through itself: a draping cloth can fold onto itself, and a
 curling flap can roll into its own sheet. The mid-surface of the lattice (the couples'
@@ -11,6 +11,33 @@ segment-triangle test, vectorised over every pair.
 from __future__ import annotations
 
 import numpy as np
+
+
+def _live_tangent(mid: np.ndarray, live: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The tangent along the columns of ``mid`` (R, C, 3) [m] by differences over the
+    ``live`` (R, C) neighbours only: central where both are, one-sided where one is, and
+    whether any is (R, C) bool. Spans are left undivided: a tangent's length does not turn
+    a normal."""
+    ahead, behind = np.zeros_like(live), np.zeros_like(live)
+    ahead[:, :-1], behind[:, 1:] = live[:, 1:], live[:, :-1]
+    following, preceding = mid.copy(), mid.copy()
+    following[:, :-1], preceding[:, 1:] = mid[:, 1:], mid[:, :-1]
+    tangent = (np.where(ahead[..., None], following, mid)
+               - np.where(behind[..., None], preceding, mid))
+    return tangent, ahead | behind
+
+
+def sheet_normals(mid: np.ndarray, live: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normals (R, C, 3) of the mid-surface through the couples' midpoints ``mid``
+    (R, C, 3) [m], ``d/dx x d/dy`` by differences over the couples with material ``live``
+    (R, C) bool: central inside the sheet, one-sided at its edges and on the rim of a burnt
+    hole (the ash beyond is not sheet), and where each is defined (R, C) bool: a couple
+    with no live neighbour along x or along y has none."""
+    along_x, has_x = _live_tangent(mid, live)
+    along_y, has_y = _live_tangent(mid.transpose(1, 0, 2), live.T)
+    normal = np.cross(along_x, along_y.transpose(1, 0, 2))
+    size = np.linalg.norm(normal, axis=-1, keepdims=True)
+    return normal / np.maximum(size, 1e-300), has_x & has_y.T & (size[..., 0] > 0)
 
 
 def mid_triangles(nx: int, ny: int) -> np.ndarray:
