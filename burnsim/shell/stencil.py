@@ -73,17 +73,18 @@ def add_stencil_forces(x, offsets, stiffness, rest_length, force, pull):
     for g in range(offsets.shape[0]):
         o = offsets[g]
         n = count - o
-        for v in range(n):
+        for v in range(n):  # the springs' first ends take their pull at once
             dx = x[0, v + o] - x[0, v]
             dy = x[1, v + o] - x[1, v]
             dz = x[2, v + o] - x[2, v]
             length = math.sqrt(dx * dx + dy * dy + dz * dz)
             tension = stiffness[g, v] * (1.0 - rest_length[g, v] / max(length, 1e-300))
-            pull[0, v] = tension * dx
-            pull[1, v] = tension * dy
-            pull[2, v] = tension * dz
-        for axis in range(3):
-            for v in range(n):
-                force[axis, v] += pull[axis, v]
-            for v in range(n):
-                force[axis, v + o] -= pull[axis, v]
+            pull_x, pull_y, pull_z = tension * dx, tension * dy, tension * dz
+            pull[0, v], pull[1, v], pull[2, v] = pull_x, pull_y, pull_z
+            force[0, v] += pull_x
+            force[1, v] += pull_y
+            force[2, v] += pull_z
+        for v in range(n):  # the second ends, o further on, in a loop of their own
+            force[0, v + o] -= pull[0, v]
+            force[1, v + o] -= pull[1, v]
+            force[2, v + o] -= pull[2, v]
