@@ -85,6 +85,16 @@ def test_no_couple_turns_over_in_any_scene(runs):
         assert result.metrics["inverted_couples"].max() == 0, name
 
 
+def test_the_burning_silk_keeps_every_couple_on_its_side_at_a_curl_its_lattice_resolves():
+    """Over 20 s of the burn (the first turn over came at 10-12 s at 40 /m): at the scene's
+    max_curvature no couple turns over; at 40 /m, a turn of 0.75 rad from one couple to the
+    next, couples curled about both axes at once do."""
+    config = load_experiment("silk", REDUCED, steps=600)
+    assert simulate(config).metrics["inverted_couples"].max() == 0
+    tight = load_experiment("silk", REDUCED + ["lattice.max_curvature=40.0"], steps=600)
+    assert simulate(tight).metrics["inverted_couples"].max() > 0
+
+
 def test_cloth_ends_lower_than_paper(runs):
     assert runs["cloth"].metrics["mean_height"][-1] < runs["paper"].metrics["mean_height"][-1]
     cloth = runs["cloth"].metrics["mean_height"]
