@@ -26,7 +26,7 @@ from burnsim.shell.forces import (
     limit_stretch,
     spring_forces,
 )
-from burnsim.shell.stencil import SpringStencil, add_stencil_forces, spring_stencil
+from burnsim.shell.stencil import SpringStencil, add_stencil_forces
 
 #: The share of symplectic Euler's stable step (``h omega < 2``) a substep takes by default.
 SAFETY = 0.9
@@ -54,6 +54,8 @@ class Dynamics:
         springs: (S, 2) int64.
         rest_length: (S,) float64 [m].
         stiffness: (S,) float64 [N/m], weakened where material burnt away.
+        stencil: the springs grouped for the symplectic substeps
+            (:mod:`burnsim.shell.stencil`), built once with the lattice.
         ground: height of the ground plane [m] or None.
         stretch_limit: Provot's largest strain, or None.
         stretch_passes: most Jacobi passes of its projection per step.
@@ -64,9 +66,6 @@ class Dynamics:
         contact_pairs: (K, 2) int64 couples that may touch within the step
             (:mod:`burnsim.shell.contact`), held ``contact_distance`` [m] apart in every
             symplectic substep; None without self-contact.
-        stencil: the springs grouped for the symplectic substeps
-            (:mod:`burnsim.shell.stencil`), built once with the lattice; None to group
-            them in each step.
     """
 
     mass: np.ndarray
@@ -75,6 +74,7 @@ class Dynamics:
     springs: np.ndarray
     rest_length: np.ndarray
     stiffness: np.ndarray
+    stencil: SpringStencil
     ground: float | None = None
     stretch_limit: float | None = None
     stretch_passes: int = 4
@@ -82,7 +82,6 @@ class Dynamics:
     drag_blocks: np.ndarray | None = None
     contact_pairs: np.ndarray | None = None
     contact_distance: float = 0.0
-    stencil: SpringStencil | None = None
 
 
 def stiffness_per_vertex(dyn: Dynamics) -> np.ndarray:
@@ -282,12 +281,11 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
     """
     h = dt / substeps
     damping = 1.0 / (1.0 + h * dyn.damping * dyn.inverse_mass)
-    stencil = dyn.stencil if dyn.stencil is not None else spring_stencil(dyn.springs, len(x))
     positions = np.ascontiguousarray(x.T, np.float64)
     velocities = np.ascontiguousarray(v.T, np.float64)
     _symplectic_substeps(positions, velocities, np.ascontiguousarray(external.T, np.float64),
-                         stencil.offsets, stencil.slots(dyn.stiffness, 0.0),
-                         stencil.slots(dyn.rest_length, 1.0),
+                         dyn.stencil.offsets, dyn.stencil.slots(dyn.stiffness, 0.0),
+                         dyn.stencil.slots(dyn.rest_length, 1.0),
                          np.asarray(dyn.inverse_mass, np.float64), damping, float(h),
                          int(substeps), -np.inf if dyn.ground is None else float(dyn.ground),
                          np.zeros((0, 3, 3)) if dyn.drag_blocks is None
