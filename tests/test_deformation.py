@@ -90,7 +90,10 @@ def test_spring_weights_never_jump():
 def test_deformation_changes_where_the_fire_goes():
     flat = burning_sheet(steps=60, extra={"sheet": {
         "side": 0.3, "cells": 32, "material": {"V0": 20.0, "Cv": 2.0, "burn_duration": 4.0}}})
-    bent = burning_sheet(alpha=4e-8, steps=60, extra={"sheet": {
+    # At 4e-8 these soft springs were stretched to 74 times their length (a lattice blown
+    # apart, which the tear strain now stops); at 1e-8 the sheet curls 3.4 cm, its springs
+    # within 71%.
+    bent = burning_sheet(alpha=1e-8, steps=60, extra={"sheet": {
         "side": 0.3, "cells": 32, "material": {"V0": 20.0, "Cv": 2.0, "burn_duration": 4.0}}})
     assert bent.metrics["max_out_of_plane"][-1] > 5e-3
     # Slopes slow the fire (eq. 1): the bent sheet has burnt less.

@@ -1,6 +1,7 @@
 """Property: any config drawn across the space, valid or not, runs ten steps finite
-(exit 0) or is refused with one clear message (exit 2); never a traceback, never a
-non-finite stop (exit 3: every config that validates must run)."""
+(exit 0), is refused with one clear message (exit 2), or tears (exit 3 naming
+``lattice.tear_strain``: a sheet so soft or so loaded that a spring doubles its length, past
+what any real sheet survives); never a traceback, never a non-finite stop."""
 
 from __future__ import annotations
 
@@ -74,8 +75,11 @@ def test_any_config_runs_finite_or_is_refused_clearly(arguments):
     assert done.exception is None or isinstance(done.exception, SystemExit), (
         arguments, done.exception)
     assert "Traceback" not in done.output
-    assert done.exit_code in (0, 2), (arguments, done.exit_code, done.stderr)
-    if done.exit_code == 2:
+    assert done.exit_code in (0, 2, 3), (arguments, done.exit_code, done.stderr)
+    if done.exit_code == 3:  # a physical end, said with where and when; never a NaN
+        assert "past lattice.tear_strain" in done.stderr, (arguments, done.stderr)
+        assert "non-finite" not in done.stderr
+    elif done.exit_code == 2:
         errors = done.stderr.strip().splitlines()
         assert errors[0].startswith("error:"), done.stderr
     else:

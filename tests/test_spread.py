@@ -231,8 +231,8 @@ def test_grainy_fronts_are_ragged_but_reproducible(small_config):
 def test_mask_image_ignites_its_white_pixels(tmp_path, small_config):
     from PIL import Image
 
-    image = np.zeros((20, 40), np.uint8)
-    image[:5, 30:] = 255  # top-right corner of the picture = far right corner of the sheet
+    image = np.zeros((40, 40), np.uint8)
+    image[:10, 30:] = 255  # top-right corner of the picture = far right corner of the sheet
     path = tmp_path / "mask.png"
     Image.fromarray(image).save(path)
     config = small_config("spread-circle", cells=32, steps=2, extra=[

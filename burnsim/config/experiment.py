@@ -7,6 +7,7 @@ the sections agree with one another.
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
@@ -110,13 +111,17 @@ class Experiment(Strict):
         if not _positive_number(side):
             return data  # so is a bad side
         # the braces' tilt on the finer of the two spacings (every scene's lattice is square)
-        count = max(lattice.get("nx", Lattice.model_fields["nx"].default),
-                    lattice.get("ny", Lattice.model_fields["ny"].default))
+        counts = {axis: lattice.get(axis, Lattice.model_fields[axis].default)
+                  for axis in ("nx", "ny")}
+        for axis, n in counts.items():  # the springs derive from the spacing: checked first
+            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+                raise ValueError(f"lattice.{axis} = {json.dumps(n, default=str)}: must be a "
+                                 "whole number of at least 1 (lattice.material's springs are "
+                                 "derived from the lattice's spacing)")
         between, stretch = lattice.get("Kbetween"), lattice.get("stretch_stiffness")
-        if (isinstance(count, bool) or not isinstance(count, int) or count < 1
-                or not all(value is None or _positive_number(value)
-                           for value in (between, stretch))):
+        if not all(value is None or _positive_number(value) for value in (between, stretch)):
             return data  # the field errors are reported where they are
+        count = max(counts.values())
         if stretch is not None and stretch > material.stretch_stiffness:
             raise ValueError(
                 f"lattice.stretch_stiffness = {stretch:g} N/m is stiffer than the material: "

@@ -20,7 +20,7 @@ import tomli_w
 from pydantic import BaseModel, ValidationError
 
 from burnsim.config.experiment import Experiment
-from burnsim.errors import BurnsimError
+from burnsim.errors import BurnsimError, UsageError
 
 DEFAULT_EXPERIMENT = "paper"
 
@@ -176,11 +176,16 @@ def load_experiment(
 ) -> Experiment:
     """Load, override and validate an experiment.
 
-    ``overrides`` are ``dotted.path=value`` strings applied before validation;
-    ``seed`` and ``steps`` replace those fields (``steps`` drops ``duration``).
+    ``overrides`` are ``dotted.path=value`` strings applied before validation (a
+    ``steps`` or ``duration`` among them replaces the file's other one); ``seed`` and
+    ``steps`` replace those fields (``steps`` drops ``duration``).
     Relative mask paths are made relative to the experiment file, or to the
     working directory for a path given in ``overrides``.
     """
+    if isinstance(overrides, str | bytes) or not (
+            overrides is None or all(isinstance(text, str) for text in overrides)):
+        raise UsageError(f"overrides = {overrides!r}: must be a list of 'dotted.path=value' "
+                         "strings")
     raw, path = load_raw(name_or_path)
     _resolve_mask_paths(raw, path.parent)
     origins: dict[str, str] = {}
@@ -188,6 +193,10 @@ def load_experiment(
         dotted, value = parse_override(text)
         apply_override(raw, dotted, value)
         origins[".".join(dotted)] = f"--set {text}"
+    # The run's length is one of steps or duration: setting one replaces the file's other.
+    for given, other in (("steps", "duration"), ("duration", "steps")):
+        if given in origins and other not in origins:
+            raw.pop(other, None)
     _resolve_mask_paths(raw, Path.cwd())
     if seed is not None:
         _replace(raw, origins, "--seed", seed, ("seed",))

@@ -12,13 +12,18 @@ import numpy as np
 
 from burnsim.errors import BurnsimError
 
+#: How far a mask's aspect ratio may differ from the sheet's (a pixel of rounding in a
+#: hundred-pixel image) before it is refused rather than stretched onto it.
+ASPECT_TOLERANCE = 0.01
+
 
 def load_mask(path: str | Path, rows: int, cols: int, threshold: float) -> np.ndarray:
     """Read an image (or ``.npy`` array) as an ``(rows, cols)`` bool mask.
 
     Grey levels are scaled to [0, 1] and compared with ``threshold``; where the image has
     an alpha channel, a pixel's grey level is weighed by its opacity, so a transparent
-    pixel is black (not in the mask). The image is resampled to the grid by nearest
+    pixel is black (not in the mask). An image of another shape than the sheet's (beyond
+    ASPECT_TOLERANCE) is refused, not stretched. The image is resampled to the grid by nearest
     neighbour, its top row mapping to the sheet's far edge (largest y), so it looks like
     the sheet seen from above. An image of more pixels than Pillow decodes without a
     warning (``PIL.Image.MAX_IMAGE_PIXELS``, its guard against decompression bombs) is
@@ -31,6 +36,12 @@ def load_mask(path: str | Path, rows: int, cols: int, threshold: float) -> np.nd
         raise BurnsimError(f"mask {path}: cannot read ({exc.strerror or exc})") from None
     except ValueError as exc:
         raise BurnsimError(f"mask {path}: cannot read ({exc})") from None
+    stretch = (rows / grey.shape[0]) / (cols / grey.shape[1])
+    if abs(stretch - 1.0) > ASPECT_TOLERANCE:
+        raise BurnsimError(
+            f"mask {path}: is {grey.shape[1]} x {grey.shape[0]} pixels (width x height), "
+            f"the sheet {cols} x {rows} cells: it would be stretched {stretch:.3g} times "
+            "as much along y as along x; give an image of the sheet's shape")
     src_rows = np.minimum((np.arange(rows) + 0.5) * grey.shape[0] / rows, grey.shape[0] - 1)
     src_cols = np.minimum((np.arange(cols) + 0.5) * grey.shape[1] / cols, grey.shape[1] - 1)
     resampled = grey[src_rows.astype(int)[:, None], src_cols.astype(int)[None, :]]

@@ -12,9 +12,10 @@ it is the config's one reference: every field's unit, range and meaning spelt ou
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 
 class Strict(BaseModel):
@@ -195,6 +196,14 @@ class Lattice(Strict):
         description="deformation: ours (D turns the adjacent couples, springs carry it), "
                     "melek (D turns the whole far side rigidly, nothing relaxes it), or both "
                     "(one fire, two sheets: the fire follows ours; metrics and recording of each)")
+    tear_strain: float = Field(
+        1.0, gt=0.0, le=100.0,
+        description="a spring of the lattice stretched past this strain [1] has left "
+                    "every sheet's range: the run stops (exit 3) saying where and when. "
+                    "Paper tears at 1-4% strain, cotton and silk wovens at 10-40% (their "
+                    "elongation at break), so the default 1.0 (the spring twice its rest "
+                    "length) is a state no material survives, a solver's blow-up or a "
+                    "config out of its range; range (0, 100]")
     nx: int = Field(16, ge=1, le=256, description="lattice cells along x [1], range [1, 256]")
     ny: int = Field(16, ge=1, le=256, description="lattice cells along y [1], range [1, 256]")
     thickness: float = Field(
@@ -312,11 +321,32 @@ class Integrator(Strict):
                     "iterations than this [1]")
 
 
+#: The strongest mean wind a config may give [m/s]: Beaufort 12 (a hurricane) starts at
+#: 32.7 m/s; past it no sheet stays whole in the open, and no fire spreads over one.
+MAX_WIND = 33.0
+#: The strongest gravity a config may give [m/s^2]: Jupiter's surface gravity is 24.8, the
+#: strongest of the solar system's planets; burnsim's scenes are under Earth's 9.81.
+MAX_GRAVITY = 30.0
+
+
+def _bounded(vector: tuple[float, float, float], limit: float, what: str):
+    size = math.sqrt(sum(c * c for c in vector))
+    if not size <= limit:
+        raise ValueError(f"{what} of magnitude {size:.4g}: must be at most {limit:g}")
+    return vector
+
+
 class Wind(Strict):
     """A uniform wind, optionally gusting, acting on the sheet as an outer force."""
 
+    @field_validator("velocity")
+    @classmethod
+    def _physical_wind(cls, velocity):
+        return _bounded(velocity, MAX_WIND, "a wind [m/s]")
+
     velocity: Vector3 = Field((0.0, 0.0, 0.0), strict=False,
-                              description="mean wind velocity [m/s]")
+                              description=f"mean wind velocity [m/s], at most {MAX_WIND:g} "
+                                          "m/s in magnitude")
     gust_amplitude: float = Field(
         0.0, ge=0.0, le=10.0, description="relative amplitude of the gusts [1], range [0, 10]")
     gust_period: float = Field(2.0, gt=0.0, le=1e4, description="period of the gusts [s]")
@@ -331,7 +361,15 @@ Edge = Literal["top", "bottom", "left", "right", "corners"]
 class Environment(Strict):
     """Gravity, the ground, and what holds the sheet."""
 
-    gravity: Vector3 = Field((0.0, 0.0, -9.81), strict=False, description="gravity [m/s^2]")
+    gravity: Vector3 = Field((0.0, 0.0, -9.81), strict=False,
+                             description=f"gravity [m/s^2], at most {MAX_GRAVITY:g} m/s^2 in "
+                                         "magnitude")
+
+    @field_validator("gravity")
+    @classmethod
+    def _physical_gravity(cls, gravity):
+        return _bounded(gravity, MAX_GRAVITY, "a gravity [m/s^2]")
+
     ground: float | None = Field(
         None, ge=-1e4, le=1e4,
         description="height z of a ground plane the sheet rests on [m]; none if unset")
@@ -403,6 +441,12 @@ class Recording(Strict):
                     "Draper point, where a hot body starts to glow visibly, so what is drawn "
                     "as flame is the gas that glows; cooler particles still heat the sheet "
                     "(eq. 2)")
+    flames: Literal["surface", "particles", "both"] = Field(
+        "surface",
+        description="how the flames are drawn: surface (/fire/flames: a tapered tongue of "
+                    "flame over the burning sheet, as tall as the glowing gas above it, "
+                    "yellow-white at its base to deep red at its tip), particles "
+                    "(/fire/particles: the glowing gas particles themselves), or both")
     smoke: bool = Field(
         False, description="also draw the particles cooler than glow_temperature, as small "
                            "light grey smoke (they rise above the flame and still heat the "

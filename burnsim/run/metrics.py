@@ -65,8 +65,9 @@ def lattice_strain(lattice: LatticeModel, ls: LatticeState) -> dict[str, float]:
 
     Of the springs, against their rest lengths now (the elastic strain they
     carry; a curl changes the rest lengths, see :mod:`burnsim.shell.deformation`):
-    ``strain_max`` (largest), ``strain_mean`` and ``strain_p95`` (of the
-    absolute strain) and ``overstretched`` (share past 10%). Of the sheet
+    ``strain_max``, ``strain_mean`` and ``strain_p95`` (the largest, mean and 95th
+    percentile of the absolute strain, stretched or compressed) and
+    ``overstretched`` (share stretched past 10%). Of the sheet
     itself, its mid-surface's edges between neighbouring couples against their
     initial lengths (what the embedded mesh sees, curl and creep included; the
     measure a comparison of models uses): ``sheet_strain_max``,
@@ -84,14 +85,23 @@ def lattice_strain(lattice: LatticeModel, ls: LatticeState) -> dict[str, float]:
     corner = sheet[live & lattice.corner_edges]
     sheet = sheet[live]
     return {
-        "strain_max": float(every.max()),
+        "strain_max": float(size.max()),
         "strain_mean": float(size.mean()),
         "strain_p95": percentile95(size),
         "overstretched": float(np.mean(every > OVERSTRETCH)),
         **_strain_summary("sheet_", sheet),
-        "corner_strain_max": _or_zero(corner, np.max),
+        "corner_strain_max": _or_zero(np.abs(corner), np.max),
         "corner_overstretched": float(np.mean(corner > OVERSTRETCH)) if corner.size else 0.0,
     }
+
+
+def most_stretched_spring(model: Model, state: State) -> tuple[int, np.ndarray]:
+    """The live spring of the lattice with the largest |strain|, and its middle (3,) [m]."""
+    lattice, ls = model.lattice, state.lattice
+    strain = np.abs(spring_strain(ls.positions, lattice.springs, ls.rest_length))
+    strain[ls.spring_weight < LIVE_SPRING] = -1.0
+    spring = int(np.argmax(strain))
+    return spring, ls.positions[lattice.springs[spring]].mean(axis=0)
 
 
 def percentile95(values: np.ndarray) -> float:
@@ -109,7 +119,7 @@ def _strain_summary(prefix: str, strain: np.ndarray) -> dict[str, float]:
     if not size.size:
         return {f"{prefix}{key}": 0.0 for key in ("strain_max", "strain_mean", "strain_p95",
                                                   "overstretched")}
-    return {f"{prefix}strain_max": float(strain.max()),
+    return {f"{prefix}strain_max": float(size.max()),
             f"{prefix}strain_mean": float(size.mean()),
             f"{prefix}strain_p95": percentile95(size),
             f"{prefix}overstretched": float(np.mean(strain > OVERSTRETCH))}

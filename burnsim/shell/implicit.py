@@ -46,6 +46,7 @@ from numba import njit
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
+from burnsim.errors import NotConvergedError
 from burnsim.shell.forces import spring_forces
 
 #: A vertex this close above the ground plane [m] rests on it (round-off of the
@@ -200,6 +201,17 @@ class ImplicitSolver:
                 self._factor(system_of, active, h)
                 refactored = True
             change, iterations, residual = self._solve(apply, rhs, active, diagonal, scale)
+            if not residual <= self.tolerance and not refactored:  # an old factor: a fresh one
+                self._factor(system_of, active, h)
+                refactored = True
+                change, iterations, residual = self._solve(apply, rhs, active, diagonal,
+                                                           scale)
+            if not residual <= self.tolerance:  # NaN too
+                raise NotConvergedError(
+                    f"the implicit solve did not converge: CG reached a relative residual "
+                    f"of {residual:.3g} in integrator.max_iterations = {self.max_iterations}, "
+                    f"above integrator.tolerance = {self.tolerance:g}",
+                    "raise integrator.max_iterations or shorten dt")
             if held.size == 0:
                 break
             pull = apply(change)[held] - rhs[held]  # the table's impulse on the held DOFs
