@@ -17,6 +17,7 @@ import csv
 import itertools
 import os
 import signal
+import tomllib
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -39,6 +40,9 @@ class Variant:
         repeat: which repeat of that point, from 0.
         seed: its random seed (the experiment's seed plus ``repeat``).
         out: its recording.
+        fixed: ``dotted.path=value`` overrides every variant of the sweep takes (``--set``).
+        steps: the step count every variant runs, or None for the experiment's.
+        live: the gRPC URL its run also streams to, or None.
     """
 
     index: int
@@ -47,20 +51,43 @@ class Variant:
     repeat: int
     seed: int
     out: Path
+    fixed: tuple[str, ...] = ()
+    steps: int | None = None
+    live: str | None = None
 
     @property
     def overrides(self) -> list[str]:
-        """Its grid point as ``path=value`` overrides (as the table and labels show it)."""
-        return [f"{path}={value}" for path, value in self.settings]
+        """Its grid point as ``path=value`` overrides (as the table and labels show it:
+        a TOML string without its quotes)."""
+        return [f"{path}={shown(value)}" for path, value in self.settings]
+
+    @property
+    def label(self) -> str:
+        """What names it in messages and the overlay: its index, grid point, repeat, seed."""
+        point = ", ".join(path_value for path_value in self.overrides
+                          if not path_value.startswith("seed=")) or "base"
+        return f"run {self.index} ({point}; repeat {self.repeat}, seed {self.seed})"
 
     @property
     def config_overrides(self) -> list[str]:
-        """The overrides its config is loaded with: a swept ``seed`` is :attr:`seed`."""
-        return [f"{path}={value}" for path, value in self.settings if path != "seed"]
+        """The overrides its config is loaded with: the sweep's fixed ones, then its grid
+        point's; a swept ``seed`` is :attr:`seed`."""
+        return [*self.fixed,
+                *[f"{path}={value}" for path, value in self.settings if path != "seed"]]
 
     def load(self):
         """Its validated config."""
-        return load_experiment(self.experiment, self.config_overrides, seed=self.seed)
+        return load_experiment(self.experiment, self.config_overrides, seed=self.seed,
+                               steps=self.steps)
+
+
+def shown(value: str) -> str:
+    """A grid value as a table shows it: a TOML string without its quotes, else as given."""
+    try:
+        parsed = tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        return value
+    return parsed if isinstance(parsed, str) else value
 
 
 @dataclass
@@ -108,9 +135,13 @@ def parse_grid(text: str) -> tuple[str, list[str]]:
     return path, listed
 
 
-def plan(experiment: str, grids: list[str], repeat: int, out_dir: Path) -> list[Variant]:
+def plan(experiment: str, grids: list[str], repeat: int, out_dir: Path,
+         fixed: list[str] | None = None, steps: int | None = None,
+         live: str | None = None) -> list[Variant]:
     """Every variant of the sweep, each validated as ``run`` would (config, files, memory);
-    a ConfigError listing every invalid variant if any is, before anything runs."""
+    a ConfigError listing every invalid variant (by its index, grid point, repeat and
+    seed) if any is, before anything runs. ``fixed`` overrides and ``steps`` apply to
+    every variant; ``live`` is the URL each run also streams to."""
     if repeat < 1:
         raise ConfigError(f"--repeat {repeat}", ["must be at least 1"])
     axes = [parse_grid(text) for text in grids]
@@ -119,20 +150,21 @@ def plan(experiment: str, grids: list[str], repeat: int, out_dir: Path) -> list[
     if twice:
         raise ConfigError("--grid", [f"{path}: given by two --grid options; list all its "
                                      "values in one" for path in twice])
-    base = load_experiment(experiment)
+    base = load_experiment(experiment, fixed or [], steps=steps)
     points = list(itertools.product(*[[(path, v) for v in values] for path, values in axes]))
     width = len(str(len(points) * repeat - 1))
     variants, problems = [], []
-    for point, k in itertools.product(points, range(repeat)):
-        index = len(variants)
+    for index, (point, k) in enumerate(itertools.product(points, range(repeat))):
+        seed = base.seed + k
         try:
             seed = swept_seed(dict(point), base.seed) + k
             variant = Variant(index, experiment, tuple(point), k, seed,
-                              out_dir / f"{base.name}-{index:0{width}d}.rrd")
+                              out_dir / f"{base.name}-{index:0{width}d}.rrd",
+                              tuple(fixed or []), steps, live)
             check_inputs(variant.load(), experiment)
         except ConfigError as exc:
-            label = ", ".join(f"{path}={value}" for path, value in point) or "base"
-            problems += [f"run {index} ({label}): {p}" for p in exc.problems]
+            label = Variant(index, experiment, tuple(point), k, seed, out_dir).label
+            problems += [f"{label}: {p}" for p in exc.problems]
             continue
         variants.append(variant)
     if problems:
@@ -192,7 +224,12 @@ def run_variant(variant: Variant) -> Row:
         _worker_running[0] = True
     try:
         config = variant.load()
-        recorder = RerunRecorder(variant.out, config)
+        live = None
+        if variant.live is not None:
+            from burnsim.recording.sinks import Live, LiveSession
+
+            live = LiveSession(Live(connect=variant.live))
+        recorder = RerunRecorder(variant.out, config, live)
         result = simulate(config, recorder=recorder)
     except (NonFiniteStateError, BurnsimError) as exc:
         row.error = str(exc)
@@ -319,17 +356,20 @@ def earlier_sweep(out: Path, variants: list[Variant]) -> list[str]:
 
 
 def table_columns(rows: list[Row]) -> list[str]:
-    """CSV columns: the grid paths, repeat, seed, timings, every metric, recording, error."""
-    paths = [path for path, _ in rows[0].variant.settings] if rows else []
+    """CSV columns: the grid paths, repeat, seed, timings, every metric, recording, error
+    (a swept seed is the seed column: each run's own)."""
+    paths = [path for path, _ in rows[0].variant.settings if path != "seed"] if rows else []
     metrics = sorted({name for row in rows for name in row.final})
     return ["run", *paths, "repeat", "seed", "wall_time_s", "steps_per_s", *metrics,
             "recording", "error"]
 
 
 def write_table(rows: list[Row], path: Path) -> None:
-    """The results table as CSV, one row per run in sweep order."""
+    """The results table as CSV, one row per run in sweep order, written beside ``path``
+    and renamed onto it: the table is always whole, rewritten as each run ends."""
     columns = table_columns(rows)
-    with path.open("w", newline="") as handle:
+    partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
+    with partial.open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=columns)
         writer.writeheader()
         for row in sorted(rows, key=lambda r: r.variant.index):
@@ -337,6 +377,7 @@ def write_table(rows: list[Row], path: Path) -> None:
             line = {"run": v.index, "repeat": v.repeat, "seed": v.seed,
                     "wall_time_s": f"{row.wall_time:.3f}", "steps_per_s": f"{row.steps_per_s:.1f}",
                     "recording": str(v.out) if row.recorded else "", "error": row.error}
-            line.update(dict(v.settings))
+            line.update({path: shown(value) for path, value in v.settings if path != "seed"})
             line.update({name: repr(value) for name, value in row.final.items()})
             writer.writerow(line)
+    os.replace(partial, path)

@@ -18,7 +18,9 @@ from typer.testing import CliRunner
 from burnsim import simulate
 from burnsim.cli import app
 from burnsim.config.files import config_json, load_experiment
+from burnsim.errors import BurnsimError
 from burnsim.fire.cells import BURNING, BURNT
+from burnsim.recording.layout import blueprint
 from burnsim.recording.reader import (
     open_store,
     read_entities,
@@ -27,7 +29,7 @@ from burnsim.recording.reader import (
     read_properties,
     read_summary,
 )
-from burnsim.recording.rerun_recorder import RerunRecorder, blueprint
+from burnsim.recording.rerun_recorder import RerunRecorder
 from burnsim.run.appearance import DisplayMesh, display_cells
 from burnsim.run.metrics import LIVE_SPRING
 from burnsim.shell.lattice import STRUCTURAL
@@ -66,7 +68,7 @@ def test_recording_holds_the_entities_and_frames(recorded):
     assert {"/sheet/cells", "/sheet/ignition_time", "/sheet/mesh"} <= set(entities)
     assert {f"/metrics/{name}" for name in result.metrics} <= set(entities)
     assert {"/lattice/vertices", "/lattice/springs"} <= set(entities)
-    assert "/fire/particles" in entities  # the flames of this scene
+    assert "/fire/flames" in entities and "/fire/particles" not in entities  # the default
     steps, times = read_frames(store)
     assert steps.tolist() == result.frame_steps
     np.testing.assert_allclose(times, np.array(result.frame_steps) * result.model.dt,
@@ -90,13 +92,13 @@ def test_metric_values_equal_the_in_memory_ones(recorded):
         np.testing.assert_array_equal(values, result.metrics[name][steps])
 
 
-def test_cells_image_is_the_final_state(recorded):
+def test_cells_image_is_the_final_state_seen_from_above_far_edge_on_top(recorded):
     _, result, path = recorded
     table = open_store(path).reader("step", contents="/sheet/cells").to_arrow_table()
     last = table.slice(table.num_rows - 1).to_pylist()[0]
     pixels = np.frombuffer(bytes(last["/sheet/cells:SegmentationImage:buffer"][0]), np.uint8)
-    expected = result.model.grid.unpad(result.state.cells.state)
-    np.testing.assert_array_equal(pixels.reshape(expected.shape), expected)
+    expected = result.model.grid.unpad(result.state.cells.state)  # row 0: y = 0
+    np.testing.assert_array_equal(pixels.reshape(expected.shape)[::-1], expected)
 
 
 def test_properties_hold_the_resolved_config(recorded):
@@ -203,16 +205,38 @@ def test_a_stopped_run_leaves_a_readable_recording(tmp_path, signum, code, word)
     assert not list(tmp_path.glob("*.partial.rrd"))  # nothing left beside it
 
 
-def test_two_runs_into_one_file_leave_a_whole_recording(tmp_path):
+def test_a_second_writer_of_one_new_file_is_refused(tmp_path):
+    """Two runs started together into one new file: one writes it, the other is refused
+    in one line (exit 2), whichever order they reach it in; nothing is left beside it."""
     out = tmp_path / "shared.rrd"
     command = [sys.executable, "-m", "burnsim.cli", "run", "spread-circle", "--out", str(out),
-               "--force", "--set", "sheet.cells=48"]
+               "--set", "sheet.cells=48"]
     runs = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             env=dict(os.environ, CI="1")) for _ in range(2)]
-    assert [run.wait(timeout=120) for run in runs] == [0, 0]
+                             text=True, env=dict(os.environ, CI="1")) for _ in range(2)]
+    outcomes = sorted((run.wait(timeout=120), run.stderr.read()) for run in runs)
+    assert [code for code, _ in outcomes] == [0, 2]
+    refusal = outcomes[1][1]
+    assert "Traceback" not in refusal and len(refusal.strip().splitlines()) == 1
+    assert "is writing it" in refusal or "exists" in refusal
     assert rerun_cli("rrd", "verify", str(out)).returncode == 0
     assert read_summary(out).frames > 1
-    assert not list(tmp_path.glob("*.partial.rrd"))
+    assert not list(tmp_path.glob(".*.partial.rrd")) and not list(tmp_path.glob(".*.lock"))
+
+
+def test_a_file_another_live_run_holds_is_refused_even_with_force_and_a_dead_ones_lock_is_not(
+        tmp_path, small_config):
+    config = small_config("spread-circle", cells=16, steps=5)
+    path = tmp_path / "held.rrd"
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (tmp_path / ".held.rrd.lock").write_text(str(holder.pid))
+        with pytest.raises(BurnsimError, match=rf"pid {holder.pid}\) is writing it"):
+            RerunRecorder(path, config).reserve(replace=True)
+    finally:
+        holder.kill()
+        holder.wait()
+    simulate(config, recorder=RerunRecorder(path, config))  # the dead run's lock: taken over
+    assert read_summary(path).frames > 1 and not (tmp_path / ".held.rrd.lock").exists()
 
 
 def test_an_interruption_while_the_file_closes_still_leaves_it_whole(tmp_path,
@@ -279,7 +303,7 @@ def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_
     from unburnt to burnt unseen."""
     path = tmp_path / "paper.rrd"
     config = load_experiment("paper", ["sheet.cells=32", "lattice.nx=8", "lattice.ny=8",
-                                       "recording.smoke=true"])
+                                       "recording.smoke=true", 'recording.flames="both"'])
     result = record(config, path)
     store = open_store(path)
     table = store.reader("step", contents="/fire/particles").to_arrow_table()
@@ -288,7 +312,7 @@ def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_
     assert result.metrics["particle_count"][result.frame_steps].tolist() == counts
     cells = store.reader("step", contents="/sheet/cells").to_arrow_table()
     shape = result.model.grid.unpad(result.state.cells.state).shape
-    frames = np.stack([np.frombuffer(bytes(b[0]), np.uint8).reshape(shape) for b in
+    frames = np.stack([np.frombuffer(bytes(b[0]), np.uint8).reshape(shape)[::-1] for b in
                        cells["/sheet/cells:SegmentationImage:buffer"].to_pylist()])
     burnt = frames[-1] == BURNT
     assert burnt.sum() > 50  # the fire burnt through a good part of the sheet
@@ -298,7 +322,8 @@ def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_
 def test_particles_are_recorded_when_the_scene_has_them(tmp_path, small_config):
     path = tmp_path / "fire.rrd"
     result = record(small_config("spread-circle", cells=24, steps=60, extra=[
-        "particles.emission_rate=50", "recording.smoke=true"]), path)  # every particle
+        "particles.emission_rate=50", "recording.smoke=true", 'recording.flames="particles"']),
+        path)  # every particle
     assert result.metrics["particle_count"][-1] > 0
     store = open_store(path)
     assert "/fire/particles" in read_entities(store)
@@ -312,11 +337,12 @@ def test_flames_are_drawn_hot_to_cool_and_smoke_is_faint(tmp_path, small_config)
     """The recorded flames: a glowing particle's colour runs from deep red at the glow
     temperature to yellow-white at birth and it is drawn larger the hotter it is; the
     gas below the glow temperature is small dark smoke, or not drawn at all."""
-    from burnsim.recording.rerun_recorder import particle_bands, particle_style
+    from burnsim.recording.layout import particle_bands, particle_style
 
     colours, radii = particle_style(0.003)
     config = small_config("paper", cells=32, steps=45, extra=[
-        "lattice.nx=8", "lattice.ny=8", "recording.frame_rate=30", "recording.smoke=true"])
+        "lattice.nx=8", "lattice.ny=8", "recording.frame_rate=30", "recording.smoke=true",
+        'recording.flames="particles"'])
     path = tmp_path / "flames.rrd"
     result = record(config, path)
     spec = result.model.particles

@@ -10,14 +10,14 @@ from burnsim.run.simulate import frame_schedule
 
 class Collect(Recorder):
     def __init__(self):
-        self.steps, self.times, self.closed = [], [], False
+        self.steps, self.times, self.closed, self.error = [], [], False, None
 
     def frame(self, model, state, metrics):
         self.steps.append(state.step)
         self.times.append(state.time)
 
-    def close(self):
-        self.closed = True
+    def close(self, error=None):
+        self.closed, self.error = True, error
 
 
 def test_frame_schedule_follows_simulated_time():

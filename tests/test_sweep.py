@@ -67,11 +67,14 @@ def test_repeats_take_successive_seeds(tmp_path):
     assert rows[0]["burnt_fraction"] != rows[1]["burnt_fraction"]  # grainy paper: seeds differ
 
 
-def test_a_bad_value_is_reported_before_anything_runs(tmp_path):
-    done = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=16,2",
+def test_a_bad_value_is_reported_before_anything_runs_under_its_own_index(tmp_path):
+    done = CliRunner().invoke(app, ["sweep", "spread-circle", "--grid", "sheet.cells=16,2,4",
                                     "--grid", "dt=0.05", "--out", str(tmp_path)])
     assert done.exit_code == 2
-    assert "run 1 (sheet.cells=2, dt=0.05)" in done.stderr and "sheet.cells" in done.stderr
+    seed = load_experiment("spread-circle").seed
+    for index, cells in ((1, 2), (2, 4)):  # each failure under its own place in the sweep
+        assert (f"run {index} (sheet.cells={cells}, dt=0.05; repeat 0, seed {seed}): "
+                f"sheet.cells = {cells}") in done.stderr
     assert "Traceback" not in done.output
     assert not list(tmp_path.glob("*.rrd")) and not (tmp_path / "results.csv").exists()
 
@@ -158,7 +161,7 @@ def test_ctrl_c_cancels_the_pending_runs_and_keeps_the_finished_ones(tmp_path):
          "--workers", "1"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ, CI="1"))
     for line in sweep_process.stderr:  # the first run has finished: interrupt the second
-        if line.startswith("run 1/4 done"):
+        if line.startswith("1/4 done"):
             sweep_process.send_signal(signal.SIGINT)
             break
     _, stderr = sweep_process.communicate(timeout=120)
@@ -185,7 +188,7 @@ def test_sigterm_stops_the_workers_and_writes_the_finished_rows(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ, CI="1"),
         start_new_session=True)
     for line in sweep_process.stderr:  # two runs have finished: the 1024s are running
-        if line.startswith("run 2/6 done"):
+        if line.startswith("2/6 done"):
             time.sleep(1.0)
             sweep_process.send_signal(signal.SIGTERM)
             break

@@ -26,7 +26,8 @@ PROCESSES = {
 def scene_rows(names: list[str], steps: int, record: bool = True,
                repeats: int = 3) -> list[dict]:
     """Steps/s of each named experiment for ``steps`` steps without a recording (the
-    median of ``repeats`` runs), the share of its step time in each process (from a
+    median of ``repeats`` runs, after a short untimed one that compiles the kernels), the
+    share of its step time in each process (from a
     profile of one more run), and the time a recording adds: the median of ``repeats``
     runs writing one (to a temporary file), each after a plain one, against the plain
     runs' median."""
@@ -40,6 +41,12 @@ def scene_rows(names: list[str], steps: int, record: bool = True,
     rows = []
     for name in names:
         config = load_experiment(name, steps=steps)
+        # A first run compiles (or loads) the kernels it calls: never timed.
+        simulate(load_experiment(name, steps=min(steps, 3)))
+        if record:
+            with tempfile.TemporaryDirectory() as folder:
+                simulate(config, steps=min(steps, 3), recorder=RerunRecorder(
+                    Path(folder) / "warm-up.rrd", config))
         plain, recorded = [], []
         for _ in range(max(1, repeats)):
             result = simulate(config)

@@ -8,7 +8,11 @@ from typing import Annotated
 
 import typer
 
-EXIT_DIFFERENT = 1
+from burnsim.errors import BurnsimError
+from burnsim.recording.sinks import Live
+
+EXIT_DIFFERENT = 1  # compare: the runs differ
+EXIT_RUN_FAILED = 1  # sweep: a run failed (its row says why)
 EXIT_USER_ERROR = 2
 EXIT_NON_FINITE = 3
 EXIT_INTERRUPTED = 130
@@ -55,10 +59,93 @@ def unwritable(path: Path) -> str | None:
 
 
 def progress_bar(total: int, unit: str = "step"):
-    """A progress bar on a terminal (rich, transient) and the callback that advances it."""
+    """A progress bar on a terminal (rich, transient, on stderr beside burnsim's other
+    messages, so that it is erased before the next one) and the callback that advances it."""
+    from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
     bar = Progress(TextColumn(unit + " {task.completed}/{task.total}"), BarColumn(),
-                   TimeRemainingColumn(), transient=True)
+                   TimeRemainingColumn(), transient=True, console=Console(stderr=True))
     task = bar.add_task("run", total=total)
     return bar, lambda k, _total: bar.update(task, completed=k)
+
+
+#: Seconds between progress lines (off a terminal, and while a model builds).
+PROGRESS_EVERY = 5.0
+
+
+def kernels_cached() -> bool:
+    """Whether burnsim's compiled kernels are in Numba's cache beside the package (else
+    the first steps compile them, for tens of seconds)."""
+    package = Path(__file__).resolve().parents[1]
+    return any(package.glob("*/__pycache__/*.nbi"))
+
+
+class Heartbeat:
+    """While the model builds and the first step runs (where the kernels compile), a
+    line on stderr every PROGRESS_EVERY seconds saying so, so a long build is never
+    silent. :meth:`stop` ends it (at the first step's progress)."""
+
+    def __init__(self, what: str):
+        import threading
+
+        self.what = what
+        self._stopped = threading.Event()
+        self._thread = threading.Thread(target=self._beat, daemon=True)
+        self._thread.start()
+
+    def _beat(self) -> None:
+        import time
+
+        started = time.perf_counter()
+        while not self._stopped.wait(PROGRESS_EVERY):
+            typer.echo(f"{self.what} ({time.perf_counter() - started:.0f} s)", err=True)
+
+    def stop(self) -> None:
+        self._stopped.set()
+
+
+Spawn = Annotated[bool, typer.Option(
+    "--spawn", help="start a Rerun viewer and stream the run to it as it computes")]
+Connect = Annotated[bool, typer.Option(
+    "--connect", help="stream the run to a running Rerun viewer or server at --url")]
+Url = Annotated[str, typer.Option(
+    metavar="rerun+http://HOST:PORT/proxy", help="the viewer or server --connect streams to")]
+Serve = Annotated[bool, typer.Option(
+    "--serve", help="host a gRPC server and a web viewer here, stream the run to them, and "
+    "keep serving after it until Ctrl-C")]
+Port = Annotated[int, typer.Option(help="gRPC port of the viewer --spawn starts or of the "
+                                        "server --serve hosts")]
+WebPort = Annotated[int, typer.Option(help="port of the web viewer --serve hosts")]
+
+
+def live_options(spawn: bool, connect: bool, url: str, serve: bool, port: int,
+                 web_port: int) -> Live:
+    """The live target the options ask for (nothing live by default), or exit 2."""
+    try:
+        return Live(spawn=spawn, connect=url if connect else None, serve=serve, port=port,
+                    web_port=web_port)
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+
+
+def serve_until_stopped(session) -> None:
+    """After a served run: keep the server up for viewers until Ctrl-C or SIGTERM, then
+    stop it (exit 0: the run itself finished)."""
+    import signal
+    import time
+
+    where = session.web_url or session.url
+    typer.echo(f"serving the run at {session.url}"
+               + (f" (web viewer: {session.web_url})" if session.web_url else "")
+               + f"; open it with `rerun {session.url}`" * (where == session.url)
+               + "; Ctrl-C to stop", err=True)
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        while True:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        session.close()

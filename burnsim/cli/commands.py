@@ -8,6 +8,7 @@ output) prints one clear message to stderr and exits with status 2.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sys
 from pathlib import Path
@@ -20,11 +21,22 @@ from burnsim.cli.base import (
     EXIT_NON_FINITE,
     EXIT_TERMINATED,
     EXIT_USER_ERROR,
+    PROGRESS_EVERY,
+    Connect,
+    Heartbeat,
+    Port,
+    Serve,
+    Spawn,
     Terminated,
+    Url,
     Verbose,
+    WebPort,
     fail,
+    kernels_cached,
+    live_options,
     progress_bar,
     rerun_logs,
+    serve_until_stopped,
     terminate,
 )
 from burnsim.config import Experiment
@@ -38,6 +50,7 @@ from burnsim.config.files import (
     to_toml,
 )
 from burnsim.errors import BurnsimError, NonFiniteStateError
+from burnsim.recording.sinks import DEFAULT_PORT, DEFAULT_URL, DEFAULT_WEB_PORT
 
 app = typer.Typer(
     add_completion=False,
@@ -102,10 +115,6 @@ def schema() -> None:
     typer.echo(json.dumps(Experiment.model_json_schema(), indent=2))
 
 
-#: Seconds between progress lines when stderr is not a terminal.
-PROGRESS_EVERY = 5.0
-
-
 def _progress_lines(total: int):
     """Progress off a terminal: a line on stderr every PROGRESS_EVERY seconds of wall
     time from the first step, and at the last step."""
@@ -141,7 +150,7 @@ def run(
     experiment: Annotated[str, typer.Argument(help="experiment name or TOML file")] = (
         DEFAULT_EXPERIMENT),
     out: Annotated[Path | None, typer.Option(
-        metavar="PATH.rrd", help="output .rrd (default runs/NAME.rrd)")] = None,
+        metavar="PATH.rrd", help="output .rrd (default runs/NAME.rrd, or none when live)")] = None,
     set_: Annotated[list[str] | None, typer.Option(
         "--set", metavar="dotted.path=value", help="override a field (repeatable)")] = None,
     steps: Annotated[int | None, typer.Option(help="run this many steps")] = None,
@@ -149,62 +158,68 @@ def run(
     no_record: Annotated[bool, typer.Option("--no-record", help="write no recording")] = False,
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing output file")] = (
         False),
+    spawn: Spawn = False,
+    connect: Connect = False,
+    url: Url = DEFAULT_URL,
+    serve: Serve = False,
+    port: Port = DEFAULT_PORT,
+    web_port: WebPort = DEFAULT_WEB_PORT,
     verbose: Verbose = False,
 ) -> None:
-    """Run an experiment, record it, and print a summary."""
+    """Run an experiment, record it (to a file, and live with --spawn, --connect or
+    --serve), and print a summary."""
     rerun_logs(verbose)
     from burnsim.run.simulate import simulate
 
-    if no_record and out is not None:
-        raise fail(f"--out {out} and --no-record: give one or the other")
+    live = live_options(spawn, connect, url, serve, port, web_port)
+    if no_record and (out is not None or live.wanted):
+        given = f"--out {out}" if out is not None else "a live viewer"
+        raise fail(f"{given} and --no-record: give one or the other")
     try:
         config = load_experiment(experiment, set_ or [], seed=seed, steps=steps)
         check_inputs(config, experiment)
     except BurnsimError as exc:
         raise fail(str(exc)) from None
-    recorder = None
     target = None
-    if not no_record:
+    if not no_record and (out is not None or not live.wanted):
         target = out or Path("runs") / f"{config.name}.rrd"
-        if target.suffix != ".rrd":
-            raise fail(f"--out {target}: the output must end in .rrd")
-        if target.is_dir():
-            raise fail(f"--out {target}: is a folder; give the path of a .rrd file")
-        if target.exists() and not force:
-            raise fail(f"{target} exists; pass --force to overwrite it")
-        from burnsim.recording.rerun_recorder import RerunRecorder
-
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise fail(f"cannot create {target.parent}: {exc.strerror}") from None
-        recorder = RerunRecorder(target, config)
-        try:
-            recorder.check_writable()
-        except BurnsimError as exc:
-            raise fail(str(exc)) from None
+        check_target(target, force)
+    recorder, session = open_recorder(target, config, live, force)
     for note in config.notes:
         typer.echo(f"note: {note}", err=True)
     total = config.total_steps
     typer.echo(f"building the model: {describe_scene(config)}", err=True)
-    bar, progress = (progress_bar(total) if sys.stderr.isatty() else
-                     (None, _progress_lines(total)))
+    if not kernels_cached():
+        typer.echo("compiling kernels (first run only)", err=True)
+    beat = Heartbeat("building the model")
+    bar, lines = (progress_bar(total) if sys.stderr.isatty() else
+                  (None, _progress_lines(total)))
+
+    def progress(k: int, total: int) -> None:
+        if k > 0:
+            beat.stop()
+        lines(k, total)
+
+    def built(seconds: float) -> None:
+        beat.what = "first step (the kernels compile on a first run)"
+        typer.echo(f"model built in {seconds:.3f} s; {total} steps", err=True)
+        if bar is not None:
+            bar.start()
+
     previous = signal.signal(signal.SIGTERM, terminate)
 
     def saved(form: str) -> str:
         return form.format(target) if recorder is not None and recorder.written else ""
 
     try:
-        if bar is not None:
-            bar.start()
-        result = simulate(config, recorder=recorder, progress=progress,
-                          on_built=lambda seconds: typer.echo(
-                              f"model built in {seconds:.3f} s; {total} steps", err=True))
+        result = simulate(config, recorder=recorder, progress=progress, on_built=built)
     except Terminated:
-        typer.echo(f"terminated{saved('; the recording so far is in {}')}", err=True)
+        typer.echo(f"terminated{saved('; the recording so far is in {}')}"
+                   f"{kept(recorder)}", err=True)
         raise typer.Exit(EXIT_TERMINATED) from None
     except KeyboardInterrupt:
-        typer.echo(f"interrupted{saved('; the recording so far is in {}')}", err=True)
+        typer.echo(f"interrupted{saved('; the recording so far is in {}')}"
+                   f"{kept(recorder)}", err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
     except NonFiniteStateError as exc:
         typer.echo(f"error: {exc}{saved(' (the recording so far is in {})')}", err=True)
@@ -212,10 +227,67 @@ def run(
     except BurnsimError as exc:
         raise fail(f"{exc}{saved(' (the recording so far is in {})')}") from None
     finally:
+        beat.stop()
         signal.signal(signal.SIGTERM, previous)
         if bar is not None:
             bar.stop()
+    if recorder is not None and recorder.live_lost:
+        typer.echo(f"note: {recorder.live_lost}"
+                   + (f"; the file {target} is whole" if target else ""), err=True)
+    typer.echo(summary(config, result, target, session))
+    if session is not None and session.serving:
+        serve_until_stopped(session)
+
+
+def kept(recorder) -> str:
+    """The note of a run stopped before it recorded anything, which left a file as it was."""
+    if recorder is not None and recorder.kept_previous:
+        return f"; nothing was recorded, {recorder.path} is left as it was"
+    return ""
+
+
+def check_target(target: Path, force: bool) -> None:
+    """Refuse an output path that is not a ``.rrd`` file's, or one that exists without
+    ``--force``; create its folder."""
+    if target.suffix != ".rrd":
+        raise fail(f"--out {target}: the output must end in .rrd")
+    if target.is_dir():
+        raise fail(f"--out {target}: is a folder; give the path of a .rrd file")
+    if target.exists() and not force:
+        raise fail(f"{target} exists; pass --force to overwrite it")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise fail(f"cannot create {target.parent}: {exc.strerror}") from None
+
+
+def open_recorder(target: Path | None, config: Experiment, live, force: bool):
+    """The run's recorder (None when nothing is recorded) and its live session (None
+    unless live), its file's lock taken: a file that cannot be written or that another
+    run writes, or a viewer that cannot be reached, is one line and exit 2 before
+    anything is built."""
+    if target is None and not live.wanted:
+        return None, None
+    from burnsim.recording.rerun_recorder import RerunRecorder
+    from burnsim.recording.sinks import LiveSession
+
+    try:
+        session = LiveSession(live) if live.wanted else None
+        recorder = RerunRecorder(target, config, session)
+        recorder.reserve(replace=force)
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    if session is not None:
+        typer.echo(f"streaming live to {session.url}", err=True)
+    return recorder, session
+
+
+def summary(config: Experiment, result, target: Path | None, session) -> str:
+    """What a finished run prints: its size, times, output and final metrics."""
     rate = result.steps / result.wall_time if result.wall_time > 0 else float("inf")
+    output = str(target) if target else "(no file)" if session else "(not recorded)"
+    if session is not None:
+        output += f"; streamed to {session.url}"
     lines = [
         f"experiment     {config.name}",
         f"steps          {result.steps}",
@@ -223,19 +295,19 @@ def run(
         f"wall time      {result.build_time + result.wall_time:.3f} s "
         f"(model built in {result.build_time:.3f} s)",
         f"steps/s        {rate:.1f}",
-        f"output         {target if target else '(not recorded)'}",
+        f"output         {output}",
         "final metrics:",
     ]
     final = result.final_metrics()
     lines += [f"  {name:<22} {value:.6g}" for name, value in final.items() if "/" not in name]
-    typer.echo("\n".join(lines))
     if any(name.startswith("melek/") for name in final):
-        typer.echo("\n" + comparison_table(final))
+        lines += ["", comparison_table(final)]
+    return "\n".join(lines)
 
 
-COMPARED = [("sheet_strain_max", "max strain"), ("sheet_strain_mean", "mean |strain|"),
+COMPARED = [("sheet_strain_max", "max |strain|"), ("sheet_strain_mean", "mean |strain|"),
             ("sheet_strain_p95", "95th pct |strain|"), ("sheet_overstretched", "share > 10%"),
-            ("corner_strain_max", "corner max strain"),
+            ("corner_strain_max", "corner max |strain|"),
             ("corner_overstretched", "corner share > 10%"),
             ("max_out_of_plane", "max out-of-plane [m]")]
 
@@ -260,5 +332,22 @@ for command in (sweep, inspect, compare):
     app.command()(command)
 
 
-def main() -> None:  # pragma: no cover - console entry point
-    app()
+def main() -> None:
+    """The ``burnsim`` console entry point: the app, with its standard output guarded. A
+    reader that stops reading (``burnsim list | head -1``) ends the command quietly with
+    status 0; an output that cannot be written (``> /dev/full``) is one line on stderr
+    and status 2, never a traceback."""
+    try:
+        app()
+    except SystemExit as exc:
+        # Click reports a closed pipe as status 1 after wrapping stdout to keep it quiet.
+        if exc.code == 1 and type(sys.stdout).__name__ == "PacifyFlushWrapper":
+            raise SystemExit(0) from None
+        raise
+    except OSError as exc:
+        try:
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - what exit flushes, dropped
+        except OSError:
+            pass
+        typer.echo(f"error: cannot write the output: {exc.strerror or exc}", err=True)
+        raise SystemExit(EXIT_USER_ERROR) from None

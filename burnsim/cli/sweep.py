@@ -5,23 +5,33 @@ from __future__ import annotations
 
 import signal
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from burnsim.cli.base import (
-    EXIT_DIFFERENT,
     EXIT_INTERRUPTED,
+    EXIT_RUN_FAILED,
     EXIT_TERMINATED,
+    Connect,
+    Port,
+    Serve,
+    Spawn,
     Terminated,
+    Url,
     Verbose,
+    WebPort,
     fail,
+    live_options,
     progress_bar,
     rerun_logs,
+    serve_until_stopped,
     terminate,
 )
 from burnsim.errors import BurnsimError
+from burnsim.recording.sinks import DEFAULT_PORT, DEFAULT_URL, DEFAULT_WEB_PORT
 
 
 def sweep(
@@ -40,13 +50,23 @@ def sweep(
     force: Annotated[bool, typer.Option(
         "--force", help="replace an earlier sweep in --out (its table, overlay and the "
         "recordings its table lists; no other file)")] = False,
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", metavar="dotted.path=value",
+        help="override a field of every run (repeatable)")] = None,
+    steps: Annotated[int | None, typer.Option(help="every run takes this many steps")] = None,
+    spawn: Spawn = False,
+    connect: Connect = False,
+    url: Url = DEFAULT_URL,
+    serve: Serve = False,
+    port: Port = DEFAULT_PORT,
+    web_port: WebPort = DEFAULT_WEB_PORT,
     verbose: Verbose = False,
 ) -> None:
     """Run every combination of the grids, each to its own recording, into one results
     table (results.csv: overrides, seed, wall time, steps/s, final metrics, recording) and
     one overlay recording of every run's metrics (sweep.rrd)."""
     rerun_logs(verbose)
-    from burnsim.sweep import earlier_sweep, execute, plan
+    from burnsim.sweep import earlier_sweep, execute, plan, write_table
 
     if workers is not None and workers < 1:
         raise fail(f"--workers {workers}: must be at least 1")
@@ -55,8 +75,9 @@ def sweep(
                    "are its own)")
     if out.exists() and not out.is_dir():
         raise fail(f"--out {out}: exists and is not a folder")
+    live = live_options(spawn, connect, url, serve, port, web_port)
     try:
-        variants = plan(experiment, grid, repeat, out.resolve())
+        variants = plan(experiment, grid, repeat, out.resolve(), set_ or [], steps)
     except BurnsimError as exc:
         raise fail(str(exc)) from None
     earlier = earlier_sweep(out, variants)
@@ -64,11 +85,22 @@ def sweep(
         raise fail(f"--out {out}: holds an earlier sweep ({', '.join(earlier[:3])}"
                    f"{', ...' if len(earlier) > 3 else ''}); pass --force to replace it, or "
                    "give another --out")
+    session = None
+    if live.wanted:
+        from burnsim.recording.sinks import LiveSession
+
+        try:
+            session = LiveSession(live)
+        except BurnsimError as exc:
+            raise fail(str(exc)) from None
+        variants = [replace(v, live=session.url) for v in variants]
+        typer.echo(f"streaming every run live to {session.url}", err=True)
     created = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
         for name in earlier:
             (out / name).unlink()
+        write_table([], out / "results.csv")  # the folder holds this sweep from now on
     except OSError as exc:
         raise fail(f"cannot prepare {out}: {exc.strerror}") from None
     typer.echo(f"{len(variants)} runs of {experiment} into {out}", err=True)
@@ -80,12 +112,13 @@ def sweep(
 
     def on_row(row) -> None:
         rows.append(row)
+        write_table(rows, out / "results.csv")  # whole after every run, however it stops
         if bar is not None:
             advance(len(rows), len(variants))
         status = f"failed: {row.error}" if row.error else f"{row.wall_time:.1f} s"
         if bar is None or row.error:
-            typer.echo(f"run {len(rows)}/{len(variants)} done (run {row.variant.index}: "
-                       f"{', '.join(row.variant.overrides)}; {status})", err=True)
+            typer.echo(f"{len(rows)}/{len(variants)} done: {row.variant.label}; {status}",
+                       err=True)
 
     stopped = None
     previous = signal.signal(signal.SIGTERM, terminate)
@@ -94,15 +127,19 @@ def sweep(
     except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM as Terminated
         stopped = exc
     except BurnsimError as exc:  # nothing ran (no scheduler, say): leave no empty folder
-        if created and not rows and not any(out.iterdir()):
-            out.rmdir()
+        if not rows:
+            (out / "results.csv").unlink(missing_ok=True)
+            if created and not any(out.iterdir()):
+                out.rmdir()
         raise fail(str(exc)) from None
     finally:
         signal.signal(signal.SIGTERM, previous)
         if bar is not None:
             bar.stop()
+        if session is not None and not session.serving:
+            session.close()
     if rows:
-        _write_sweep(rows, out, experiment)
+        write_overlay_of(rows, out, experiment)
     if stopped is not None:
         finished = sum(not row.error for row in rows)
         table = f"; results: {out / 'results.csv'}" if rows else ""
@@ -114,17 +151,17 @@ def sweep(
     failed = [row for row in rows if row.error]
     typer.echo(f"results: {out / 'results.csv'}\nopen every run: rerun {out}/*.rrd\n"
                f"their metrics overlaid: rerun {out / 'sweep.rrd'}")
+    if session is not None and session.serving:
+        serve_until_stopped(session)
     if failed:
         typer.echo(f"{len(failed)} of {len(rows)} runs failed (see the error column)", err=True)
-        raise typer.Exit(EXIT_DIFFERENT)
+        raise typer.Exit(EXIT_RUN_FAILED)
 
 
-def _write_sweep(rows, out: Path, experiment: str) -> None:
+def write_overlay_of(rows, out: Path, experiment: str) -> None:
+    """The sweep's overlay of its finished runs (the table is already written)."""
     from burnsim.recording.overlay import write_overlay
-    from burnsim.sweep import write_table
 
-    write_table(rows, out / "results.csv")
     done = sorted((row for row in rows if not row.error), key=lambda r: r.variant.index)
     write_overlay(out / "sweep.rrd", Path(experiment).stem, [
-        (", ".join(row.variant.overrides) + f" (seed {row.variant.seed})", row.times,
-         row.series, str(row.variant.out)) for row in done])
+        (row.variant.label, row.times, row.series, str(row.variant.out)) for row in done])

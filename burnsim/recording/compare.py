@@ -162,13 +162,25 @@ def compare_recordings(first: str | Path, second: str | Path, names: list[str] |
                        rtol: float) -> RecordingComparison:
     """:func:`compare_series` of two ``.rrd`` runs, read with Rerun's reader, and the
     ways the runs differ; a BurnsimError for a file that is not a run's recording."""
-    from burnsim.recording.reader import open_run, read_properties, read_timed_metrics
+    from burnsim.recording.reader import (
+        open_run,
+        read_frames,
+        read_properties,
+        read_timed_metrics,
+    )
 
     stores = [open_run(path) for path in (first, second)]
-    properties = [read_properties(store) for store in stores]
+    properties = []
+    for path, store in zip((first, second), stores, strict=True):
+        try:
+            properties.append(read_properties(store))
+        except BurnsimError as exc:
+            raise BurnsimError(f"{path}: {exc}") from None
     series = [read_timed_metrics(store) for store in stores]
     rows, only_a, only_b = compare_series(series[0], series[1], names, rtol)
-    ends = [max((float(t[-1]) for t, _ in s.values() if t.size), default=0.0) for s in series]
+    # the recorded time is the last frame's, whether or not the run recorded its metrics
+    ends = [float(times[-1]) if times.size else 0.0
+            for _, times in (read_frames(store) for store in stores)]
     differences = run_differences(properties[0], ends[0], properties[1], ends[1])
     if properties[0].get("config_hash") != properties[1].get("config_hash"):
         changed = [path for path in _changed_fields(properties[0].get("config") or {},

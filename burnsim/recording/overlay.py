@@ -18,7 +18,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from burnsim.recording.rerun_recorder import (
+from burnsim.recording.layout import (
     APPLICATION_ID,
     LEGEND,
     SWEEP_PROPERTIES,

@@ -12,7 +12,7 @@ import numpy as np
 from rerun.chunk import RrdReader
 
 from burnsim.errors import BurnsimError
-from burnsim.recording.rerun_recorder import PROPERTIES, SWEEP_PROPERTIES
+from burnsim.recording.layout import PROPERTIES, STATUS_PROPERTIES, SWEEP_PROPERTIES
 
 _PROPERTY = f"property:{PROPERTIES}:"
 SCALARS = ":Scalars:scalars"  # the column of a metric's values
@@ -108,8 +108,34 @@ def read_properties(store) -> dict[str, Any]:
     row = table.to_pylist()[0]
     found = {name[len(_PROPERTY):]: value[0] for name, value in row.items()
              if name.startswith(_PROPERTY) and value}
+    if "config" not in found:
+        raise BurnsimError(INCOMPLETE)
     found["config"] = json.loads(found["config"])
     return found
+
+
+#: Why a recording lacks what every finished one holds.
+INCOMPLETE = ("incomplete recording: it lacks the run's properties (it is still being "
+              "written, or its writer was killed before it closed it)")
+
+
+def read_status(store) -> str:
+    """How the run ended, in words: ``complete``, ``interrupted at step k of N (t = T
+    s)``, ``failed at step k ...: why``, or ``incomplete`` where the recording was never
+    closed (its writer killed, or still running)."""
+    table = _table(store, None, f"/__properties/{STATUS_PROPERTIES}")
+    prefix = f"property:{STATUS_PROPERTIES}:"
+    found = ({name[len(prefix):]: value[0] for name, value in table.to_pylist()[0].items()
+              if name.startswith(prefix) and value} if table.num_rows else {})
+    status = found.get("status")
+    if status is None:
+        return "incomplete (never closed: its writer was killed, or is still running)"
+    if status == "complete":
+        return "complete"
+    where = (f" at step {found.get('last_step')} of {found.get('total_steps')} "
+             f"(t = {float(found.get('last_time', 0.0)):.3f} s)")
+    reason = f": {found['reason']}" if status == "failed" and found.get("reason") else ""
+    return f"{status}{where}{reason}"
 
 
 def read_metrics(store) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -175,6 +201,7 @@ class RecordingSummary:
 
     path: Path
     properties: dict[str, Any]
+    status: str
     frames: int
     sim_time: float
     final_metrics: dict[str, float]
@@ -186,6 +213,7 @@ class RecordingSummary:
             f"experiment     {props.get('experiment')}",
             f"config hash    {props.get('config_hash')}",
             f"seed           {props.get('seed')}",
+            f"status         {self.status}",
             f"versions       burnsim {props.get('burnsim_version')}, "
             f"rerun {props.get('rerun_version')}",
             f"frames         {self.frames}",
@@ -213,5 +241,5 @@ def read_summary(path: str | Path) -> RecordingSummary | SweepSummary:
         raise BurnsimError(f"{path}: not a burnsim recording ({exc})") from None
     final = {name: float(values[-1]) for name, (_, values) in sorted(metrics.items())
              if values.size}
-    return RecordingSummary(Path(path), properties, int(steps.size),
+    return RecordingSummary(Path(path), properties, read_status(store), int(steps.size),
                             float(times[-1]) if times.size else 0.0, final)

@@ -3,10 +3,12 @@
 Entities (stable; the README documents them):
 
 - ``/sheet/cells`` — cell states as a segmentation image (0 unburnt,
-  1 burning, 2 burnt) with an annotation context, every frame.
+  1 burning, 2 burnt) with an annotation context, every frame; drawn as the
+  sheet stands in the 3D view: its top row is the sheet's far edge (largest y).
 - ``/sheet/ignition_time`` — ignition time per cell [s] as a tensor, -1 where
-  not yet ignited; every simulated second and at the last frame (it holds the
-  whole history of the front, so more often would only grow the file).
+  not yet ignited, rows as ``/sheet/cells``; every simulated second and at the
+  last frame (it holds the whole history of the front, so more often would
+  only grow the file).
 - ``/sheet/mesh`` — the sheet mesh with per-vertex colours, burnt blocks
   removed; positions every frame when a lattice deforms it, else once.
 - ``/lattice/vertices`` and ``/lattice/springs`` — the bottom layer's control
@@ -14,9 +16,14 @@ Entities (stable; the README documents them):
   structural springs, every frame, when the scene has a lattice; only material
   that is left (springs with at least half their stiffness, and the vertices
   they hold).
+- ``/fire/flames`` — the flame surface, every frame, when the scene has
+  particles (``recording.flames`` surface or both): a tapered tongue over each
+  burning vertex of the display mesh, as tall as the glowing gas above it,
+  yellow-white at its base to deep red at its tip.
 - ``/fire/particles`` — live fire particles, every frame, when the scene has
-  particles: positions, a temperature band (class id; its colour, static, from deep
-  red at ``recording.glow_temperature`` to yellow-white at birth, light grey smoke
+  particles and ``recording.flames`` is particles or both: positions, a
+  temperature band (class id; its colour, static, from deep red at
+  ``recording.glow_temperature`` to yellow-white at birth, light grey smoke
   below it when ``recording.smoke``) and the band's radius (larger the hotter).
 - ``/metrics/<name>`` — every scalar metric, every frame.
 
@@ -28,228 +35,93 @@ model: ``/ours/sheet/mesh``, ``/ours/lattice/...``, ``/melek/sheet/mesh``,
 Timelines: ``step`` (sequence) and ``sim_time`` (duration). Wall-clock
 ``log_time`` is off, so the same config and seed give the same file
 contents. Properties: experiment, config (JSON), config hash, seed, and
-the burnsim and rerun versions.
+the burnsim and rerun versions (``burnsim``), sent as the run starts; how it
+ended (``burnsim_status``: complete, interrupted or failed, with its last step
+and time and the error), sent as it closes, so a recording without them was
+never closed.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
-import os
-import uuid
 from pathlib import Path
 
 import numpy as np
-import pyarrow as pa
 import rerun as rr
-import rerun.blueprint as rrb
 
 from burnsim.config import Experiment
 from burnsim.errors import BurnsimError
 from burnsim.fire.cells import STATE_NAMES
-from burnsim.run.appearance import DisplayMesh, display_cells
+from burnsim.recording.layout import (
+    APPLICATION_ID,
+    LATTICE_LINE_COLOUR,
+    LATTICE_LINE_RADIUS,
+    LATTICE_VERTEX_COLOUR,
+    LATTICE_VERTEX_RADIUS,
+    PROPERTIES,
+    SMOKE_BANDS,
+    STATE_COLOURS,
+    STATUS_PROPERTIES,
+    blueprint,
+    comparison_blueprint,
+    flame_ramp,
+    grid_lines,
+    line_strips,
+    metric_colours,
+    particle_bands,
+    particle_style,
+    sheets,
+    with_stable_ids,
+)
+from burnsim.recording.sinks import LiveSession, RecordingError, RecordingFile
+from burnsim.run.appearance import (
+    DisplayMesh,
+    burning_vertices,
+    display_cells,
+    flame_heights,
+    flame_tongues,
+)
 from burnsim.run.metrics import LIVE_SPRING
 from burnsim.run.model import Model
 from burnsim.run.recorder import Recorder, RunInfo
 from burnsim.run.state import LatticeState, State
-from burnsim.shell.lattice import STRUCTURAL
 
-APPLICATION_ID = "burnsim"
-PROPERTIES = "burnsim"
-SWEEP_PROPERTIES = "burnsim_sweep"  # the properties of a sweep's overlay instead
-METRIC_BATCH = 64  # frames of metrics buffered before they are sent as columns
-STATE_COLOURS = {0: (236, 228, 205), 1: (255, 120, 0), 2: (40, 40, 40)}
-FLAME_BANDS = 12  # temperature bands of the glowing particles, from glow to birth
-SMOKE_BANDS = 4  # bands of the cooler ones, from death to glow
-#: The flame's colour ramp, glow temperature to birth: deep red, red, orange, yellow,
-#: yellow-white (the colours of a black body from about 800 K to 1400 K, brightened for
-#: the screen), at these shares of the way from the glow temperature to the birth one.
-FLAME_RAMP = np.array([[140, 20, 0], [225, 60, 0], [255, 140, 10], [255, 215, 70],
-                       [255, 250, 215]], dtype=float)
-FLAME_STOPS = np.array([0.0, 0.2, 0.42, 0.65, 0.9])
-SMOKE_COLOURS = ((120, 120, 120), (165, 162, 158))  # the coolest smoke to the smoke at glow
+#: Frames of metrics buffered before they are sent as columns.
+METRIC_BATCH = 64
+#: Seconds the closing flush may wait for a live viewer to take what is left [s].
+FLUSH_TIMEOUT = 120.0
 
 
-#: Distinct line colours (Tableau 10): the k-th series of a plot takes the k-th.
-SERIES_COLOURS = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40),
-                  (148, 103, 189), (140, 86, 75), (227, 119, 194), (127, 127, 127),
-                  (188, 189, 34), (23, 190, 207))
-
-#: The metrics each plot of a run's layout shows, in the order of their colours.
-PLOTS = {
-    "fire": ("burnt_fraction", "burning_fraction", "ignited_fraction"),
-    "sheet": ("lift", "mean_height", "sheet_strain_p95", "strain_p95", "sheet_overstretched"),
-    "strain": tuple(f"{name}/{key}" for name in ("ours", "melek")
-                    for key in ("sheet_strain_max", "corner_strain_max", "sheet_overstretched")),
-}
-
-#: Legends sit top left, where the rising curves of a burn are not yet.
-LEGEND = rrb.PlotLegend(corner=rrb.Corner2D.LeftTop, visible=True)
-
-
-def series_colour(index: int) -> tuple[int, int, int]:
-    """The colour of the ``index``-th series of a plot."""
-    return SERIES_COLOURS[index % len(SERIES_COLOURS)]
-
-
-def metric_colours(names: list[str]) -> dict[str, tuple[int, int, int]]:
-    """A colour for every metric: in each plot its position there, so no two series of
-    a plot share one; a metric in no plot takes its place among those."""
-    colours = {name: series_colour(k) for shown in PLOTS.values()
-               for k, name in enumerate(shown)}
-    rest = [name for name in names if name not in colours]
-    colours.update({name: series_colour(k) for k, name in enumerate(rest)})
-    return {name: colours[name] for name in names}
-
-
-def particle_bands(temperature: np.ndarray, spec, options) -> np.ndarray:
-    """The drawn band of each particle of ``temperature`` (K,) [K]: ``SMOKE_BANDS`` up
-    to ``SMOKE_BANDS + FLAME_BANDS - 1`` for the glowing ones (hotter, higher),
-    ``0 .. SMOKE_BANDS - 1`` for smoke, -1 where smoke is not drawn. int64 (K,)."""
-    glow = options.glow_temperature
-    flame = np.clip((temperature - glow) / max(spec.temperature - glow, 1e-9), 0.0, 1.0)
-    smoke = np.clip((temperature - spec.death_temperature)
-                    / max(glow - spec.death_temperature, 1e-9), 0.0, 1.0)
-    band = np.where(temperature >= glow,
-                    SMOKE_BANDS + np.rint(flame * (FLAME_BANDS - 1)).astype(np.int64),
-                    np.rint(smoke * (SMOKE_BANDS - 1)).astype(np.int64))
-    return band if options.smoke else np.where(temperature >= glow, band, -1)
-
-
-def particle_style(radius: float) -> tuple[list[tuple[int, int, int]], np.ndarray]:
-    """Each band's colour and drawn radius [m] (float32): light grey smoke at a third of
-    ``radius``, the flame from half ``radius`` at the glow temperature to twice it at
-    birth."""
-    heat = np.linspace(0.0, 1.0, FLAME_BANDS)
-    flame = np.stack([np.interp(heat, FLAME_STOPS, FLAME_RAMP[:, c]) for c in range(3)],
-                     axis=-1)
-    smoke = np.linspace(*np.array(SMOKE_COLOURS, dtype=float), SMOKE_BANDS)
-    colours = [tuple(int(round(c)) for c in colour) for colour in np.vstack([smoke, flame])]
-    radii = np.concatenate([np.full(SMOKE_BANDS, 1 / 3), 0.5 + 1.5 * heat]) * radius
-    return colours, radii.astype(np.float32)
-
-
-def sheets(model: Model) -> list[tuple[str, str]]:
-    """The recorded sheets: (entity prefix, which lattice state) pairs.
-
-    One sheet at ``/sheet/mesh`` and ``/lattice/...``; a comparison run
-    (``lattice.model = both``) records ``/ours/...`` and ``/melek/...``.
-    """
-    if model.lattice is not None and model.lattice.physics.model == "both":
-        return [("/ours", "lattice"), ("/melek", "baseline")]
-    return [("", "lattice")]
-
-
-def comparison_blueprint() -> rrb.Blueprint:
-    """Side by side: the cells, the two sheets, and both models' strain in one plot."""
-    strain = [f"/metrics/{name}" for name in PLOTS["strain"]]
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial2DView(name="cells", origin="/sheet/cells"),
-            rrb.Spatial3DView(name="ours", origin="/ours", contents=["/ours/**", "/fire/**"]),
-            rrb.Spatial3DView(name="melek", origin="/melek",
-                              contents=["/melek/**", "/fire/**"]),
-            rrb.TimeSeriesView(name="strain", origin="/metrics", contents=strain,
-                               plot_legend=LEGEND),
-            column_shares=[1, 2, 2, 1],
-        ),
-        collapse_panels=False,
-    )
-
-
-def blueprint() -> rrb.Blueprint:
-    """The layout a recording opens on: cells (2D), sheet (3D), metrics (plots)."""
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(
-                rrb.Spatial2DView(name="cells", origin="/sheet/cells"),
-                rrb.TensorView(name="ignition time [s]", origin="/sheet/ignition_time"),
-            ),
-            rrb.Spatial3DView(name="sheet", origin="/",
-                              contents=["/sheet/mesh", "/lattice/**", "/fire/**"]),
-            rrb.Vertical(
-                *[rrb.TimeSeriesView(name=plot, origin="/metrics", plot_legend=LEGEND,
-                                     contents=[f"/metrics/{name}" for name in PLOTS[plot]])
-                  for plot in ("fire", "sheet")],
-            ),
-            column_shares=[1, 2, 1],
-        ),
-        collapse_panels=False,
-    )
-
-
-def grid_lines(lattice) -> tuple[np.ndarray, np.ndarray]:
-    """The top layer's structural springs as polylines: each row, then each column.
-
-    Returns ``points`` (L,) int64, top-layer vertex indices in drawing order, and
-    ``springs`` (L - 1,) int64, the structural spring from ``points[i]`` to
-    ``points[i + 1]``, or -1 where one line ends and the next begins.
-    """
-    per_layer = (lattice.nx + 1) * (lattice.ny + 1)
-    top = per_layer + np.arange(per_layer).reshape(lattice.ny + 1, lattice.nx + 1)
-    points = np.concatenate([top.ravel(), top.T.ravel()])
-    structural = np.flatnonzero((lattice.kind == STRUCTURAL)
-                                & (lattice.springs[:, 0] >= per_layer))
-    ends = np.sort(lattice.springs[structural], axis=1)
-    keys = ends[:, 0] * (2 * per_layer) + ends[:, 1]
-    order = np.argsort(keys)
-    pairs = np.sort(np.stack([points[:-1], points[1:]], axis=1), axis=1)
-    wanted = pairs[:, 0] * (2 * per_layer) + pairs[:, 1]
-    found = np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)
-    springs = np.where(keys[order][found] == wanted, structural[order][found], -1)
-    return points, springs
-
-
-def line_strips(points: np.ndarray, breaks: np.ndarray) -> pa.ListArray:
-    """Polylines of ``points`` (L, 3) float32 [m], a new one starting at each index of
-    ``breaks`` (sorted), as the Arrow array Rerun stores: built from the flat points
-    and the strips' offsets at once (Rerun converts a list of arrays strip by strip,
-    which cost 4 ms a frame for a 17 x 17 lattice cut by the fire)."""
-    offsets = np.concatenate([[0], breaks, [len(points)]]).astype(np.int32)
-    flat = pa.FixedSizeListArray.from_arrays(pa.array(points.reshape(-1), pa.float32()), 3)
-    kind = rr.components.LineStrip3DBatch._ARROW_DATATYPE
-    return pa.ListArray.from_arrays(pa.array(offsets), flat.cast(kind.value_type), type=kind)
-
-
-#: How the lattice is drawn: bottom vertices as blue points, the top layer as red lines
-#: (colour as RGB, radius [m]).
-LATTICE_VERTEX_COLOUR, LATTICE_VERTEX_RADIUS = (90, 140, 255), 0.0015
-LATTICE_LINE_COLOUR, LATTICE_LINE_RADIUS = (235, 120, 100), 0.0004
-
-#: Namespace of the blueprint's container and view ids.
-BLUEPRINT_NAMESPACE = uuid.uuid5(uuid.NAMESPACE_URL, "https://burnsim/blueprint")
-
-
-def with_stable_ids(layout: rrb.Blueprint, experiment: str) -> rrb.Blueprint:
-    """The layout with every container and view id derived from the experiment and the
-    item's place in the tree (Rerun draws them at random), so that two runs of one
-    config write the same blueprint."""
-    def visit(item, path: str) -> None:
-        item.id = uuid.uuid5(BLUEPRINT_NAMESPACE, f"{experiment}/{path}")
-        for index, child in enumerate(getattr(item, "contents", None) or []):
-            if hasattr(child, "id"):
-                visit(child, f"{path}/{index}")
-
-    visit(layout.root_container, "root")
-    return layout
-
-
-#: Numbers the partial files of the recorders of one process.
-_PARTIALS = itertools.count()
+def seen_from_above(cells: np.ndarray) -> np.ndarray:
+    """A (rows, cols) cell array as an image shows the sheet seen from its front: the
+    image's top row is the sheet's far edge (largest y; a hung sheet's top), so a fire
+    climbing a curtain climbs the image. A view (rows reversed)."""
+    return cells[::-1]
 
 
 class RerunRecorder(Recorder):
-    """Writes a run to ``path`` (a ``.rrd`` file)."""
+    """Writes a run to ``path`` (a ``.rrd`` file) and, where ``live`` is given, streams
+    it to that viewer or server as well: the same content and layout. ``path`` may be
+    None for a run that is only watched live.
 
-    def __init__(self, path: str | Path, config: Experiment):
-        self.path = Path(path)
-        # Written beside the target and renamed onto it when the run ends, however it
-        # ends: an existing file is only ever replaced by a complete recording, and two
-        # runs never write into one file.
-        self.partial = self.path.with_name(
-            f".{self.path.name}.{os.getpid()}-{next(_PARTIALS)}.partial.rrd")
+    After :meth:`close`, :attr:`written` says whether the file is in place, and
+    :attr:`kept_previous` whether an existing file was left as it was because the run
+    was stopped before it recorded anything past its first frame, and :attr:`live_lost`
+    why a live viewer did not take the whole run (it went away), or None.
+    """
+
+    def __init__(self, path: str | Path | None, config: Experiment,
+                 live: LiveSession | None = None):
+        if path is None and live is None:
+            raise BurnsimError("a recording needs a file, a live viewer, or both")
+        self.path = Path(path) if path is not None else None
+        self.file = RecordingFile(self.path) if self.path is not None else None
+        self.live = live
         self.written = False
+        self.kept_previous = False
+        self.live_lost: str | None = None  # why a live viewer lost part of the run
         self.options = config.recording
+        self.total_steps = config.total_steps
         self.stream: rr.RecordingStream | None = None
         self.mesh: DisplayMesh | None = None
         self._kept_vertices: np.ndarray | None = None  # (K,) mesh vertices logged
@@ -260,20 +132,28 @@ class RerunRecorder(Recorder):
         self._metric_rows: list[tuple[int, float, dict[str, float]]] = []
         self._metric_styled = False
         self._band_radii = np.zeros(0, np.float32)
+        self._frames = 0
 
     def check_writable(self) -> None:
         """A BurnsimError now if the recording cannot be written where it goes (before
         Rerun sees the path, so an unwritable one is one clear error, and a run can refuse
         it before it builds anything)."""
-        try:
-            self.partial.touch()
-            self.partial.unlink()
-        except OSError as exc:
-            raise BurnsimError(f"cannot write recording {self.path}: "
-                               f"{exc.strerror or exc}") from None
+        if self.file is not None:
+            self.file.check_writable()
+
+    def reserve(self, replace: bool = False) -> None:
+        """Take the file's lock now (a second writer of the path is refused while this
+        run holds it), and refuse a file that is there unless ``replace``: checked under
+        the lock, so two runs started together never both write it."""
+        if self.file is None:
+            return
+        self.file.check_writable()
+        self.file.acquire()
+        if not replace and self.path.exists():
+            self.file.release()
+            raise RecordingError(f"{self.path} exists; pass --force to overwrite it")
 
     def open(self, run: RunInfo, model: Model) -> None:
-        self.check_writable()
         # Chunks are cut every 256 logged rows, never by the clock or by size: their
         # boundaries follow the data, so the same run gives recordings that compare equal.
         batching = rr.ChunkBatcherConfig(flush_num_rows=256, flush_num_bytes=2**40,
@@ -281,13 +161,30 @@ class RerunRecorder(Recorder):
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=f"{run.experiment}-"
                                     f"{run.config_hash}", batcher_config=batching)
         stream.set_log_time_enabled(False)
+        layout = with_stable_ids(comparison_blueprint() if len(sheets(model)) > 1
+                                 else blueprint(), run.experiment)
+        sinks = []
+        if self.file is not None:
+            self.file.check_writable()
+            if not self.file.locked:
+                self.file.acquire()
+            try:
+                sinks.append(self.file.sink())
+            except BurnsimError:
+                self.file.release()
+                raise
+        if self.live is not None:
+            sinks.append(self.live.sink())
         try:
-            layout = with_stable_ids(comparison_blueprint() if len(sheets(model)) > 1
-                                     else blueprint(), run.experiment)
-            stream.save(self.partial, default_blueprint=layout)
+            stream.set_sinks(*sinks, default_blueprint=layout)
         except Exception as exc:  # rerun raises its own error types for unwritable paths
-            self.partial.unlink(missing_ok=True)
-            raise BurnsimError(f"cannot write recording {self.path}: {exc}") from None
+            if self.file is not None:
+                self.file.opened()
+                stream.disconnect()
+                self.file.finish(keep=False)
+            raise RecordingError(f"cannot write recording {self.path}: {exc}") from None
+        if self.file is not None:
+            self.file.opened()
         stream.send_property(PROPERTIES, rr.AnyValues(
             experiment=run.experiment, config=run.config_json, config_hash=run.config_hash,
             seed=run.seed, burnsim_version=run.burnsim_version, rerun_version=rr.__version__,
@@ -311,7 +208,13 @@ class RerunRecorder(Recorder):
                     vertex_positions=self.mesh.rest_positions()), static=True)
         self._sheets = sheets(model)
         if model.particles is not None:
-            self._log_particle_style(model)
+            if self.options.flames != "surface":
+                self._log_particle_style(model)
+            gravity = np.linalg.norm(model.gravity)
+            self._up = -model.gravity / gravity if gravity > 0 else np.array([0.0, 0, 1])
+            self._flames_shown = False
+            self.flame_mesh = self.mesh or DisplayMesh.build(model, display_cells(
+                model, self.options.mesh_cells, self.options.mesh_per_lattice_cell))
         if model.lattice is not None:
             self._strip_points, self._strip_springs = grid_lines(model.lattice)
             for prefix, _ in self._sheets:  # the lattice's style, once: colours and sizes
@@ -321,12 +224,17 @@ class RerunRecorder(Recorder):
                     colors=LATTICE_LINE_COLOUR, radii=LATTICE_LINE_RADIUS), static=True)
 
     def frame(self, model: Model, state: State, metrics: dict[str, float]) -> None:
+        failed = self.file.failure() if self.file is not None else None
+        if failed is not None:  # a full disk, say: the run stops here, with this error
+            raise failed
         stream = self.stream
+        self._frames += 1
         stream.set_time("step", sequence=state.step)
         stream.set_time("sim_time", duration=state.time)
         grid = model.grid
         if self.options.cells:
-            stream.log("/sheet/cells", rr.SegmentationImage(grid.unpad(state.cells.state)))
+            stream.log("/sheet/cells", rr.SegmentationImage(seen_from_above(
+                grid.unpad(state.cells.state))))
             if state.time >= self._next_ignition_log - 1e-9:
                 self._log_ignition_time(model, state)
                 self._next_ignition_log = math.floor(state.time + 1e-9) + 1.0
@@ -357,8 +265,10 @@ class RerunRecorder(Recorder):
         if model.lattice is not None:
             for prefix, which in self._sheets:
                 self._log_lattice(model, prefix, getattr(state, which))
-        if model.particles is not None:
+        if model.particles is not None and self.options.flames != "surface":
             self._log_particles(model, state)
+        if model.particles is not None and self.options.flames != "particles":
+            self._log_flames(model, state)
         if self.options.metrics:
             self._metric_rows.append((state.step, state.time, metrics))
             if len(self._metric_rows) >= METRIC_BATCH:
@@ -396,6 +306,35 @@ class RerunRecorder(Recorder):
             class_ids=band[shown].astype(np.uint16),
             radii=self._band_radii[band[shown]]))
 
+    def _log_flames(self, model: Model, state: State) -> None:
+        """The flame surface: a tongue over each burning vertex of the display mesh, as
+        tall as the glowing gas above it (the particles hotter than the glow
+        temperature), coloured from the birth temperature's yellow-white at its base to
+        the glow's deep red at its tip. Of the first sheet (ours in a comparison run)."""
+        mesh = self.flame_mesh
+        burning = burning_vertices(mesh, model, state)
+        lattice = getattr(state, self._sheets[0][1])
+        if burning.size and lattice is not None:
+            bases = mesh.positions(model, lattice.positions)[burning].astype(np.float64)
+        else:
+            bases = mesh.rest_positions()[burning].astype(np.float64)
+        pool = state.particles
+        glowing = pool.alive & (pool.temperature >= self.options.glow_temperature)
+        spacing = mesh.factor * model.grid.spacing
+        tips = flame_heights(bases, pool.position[glowing], self._up, spacing)
+        standing = tips > 0.5 * spacing  # a tongue, not a flat disc on the sheet
+        if not standing.any():
+            if self._flames_shown:
+                self.stream.log("/fire/flames", rr.Clear(recursive=False))
+            self._flames_shown = False
+            return
+        points, colours, triangles = flame_tongues(bases[standing], tips[standing],
+                                                   spacing, self._up, flame_ramp)
+        self.stream.log("/fire/flames", rr.Mesh3D(vertex_positions=points,
+                                                  vertex_colors=colours,
+                                                  triangle_indices=triangles))
+        self._flames_shown = True
+
     def _log_particle_style(self, model: Model) -> None:
         """What every frame's particles share: each temperature band's colour, and the
         radius [m] drawn for it."""
@@ -425,32 +364,64 @@ class RerunRecorder(Recorder):
     def _log_ignition_time(self, model: Model, state: State) -> None:
         grid = model.grid
         times = np.where(grid.unpad(state.front.ignited), grid.unpad(state.front.arrival), -1.0)
-        self.stream.log("/sheet/ignition_time",
-                        rr.Tensor(times.astype(np.float32), dim_names=("y", "x")))
+        self.stream.log("/sheet/ignition_time", rr.Tensor(
+            seen_from_above(times).astype(np.float32), dim_names=("y", "x")))
         self._ignition_logged_step = state.step
 
-    def close(self) -> None:
-        """Finish the file and rename it into place. Ctrl-C or SIGTERM arriving while it
-        closes (a run stopped just as it ends) does not leave it half-written: the close
-        is finished, then the interruption goes on."""
+    def close(self, error: BaseException | None = None) -> None:
+        """Finish the recording and rename its file into place; ``error`` is what stopped
+        the run early (None for a run that ended), stored as its status. Ctrl-C or
+        SIGTERM arriving while it closes (a run stopped just as it ends) does not leave
+        it half-written: the close is finished, then the interruption goes on."""
         try:
-            self._finish()
+            self._finish(error)
         except KeyboardInterrupt:
-            self._finish()
+            self._finish(error or KeyboardInterrupt())
             raise
 
-    def _finish(self) -> None:
-        if self.stream is None:
+    def _finish(self, error: BaseException | None) -> None:
+        if self.stream is None:  # never opened (the build failed): only the lock to free
+            if self.file is not None:
+                self.file.release()
             return
         self._send_metrics()
-        if self._last_state is not None and self.options.cells:
+        if self._last_state is not None:
             model, state = self._last_state
-            if self._ignition_logged_step != state.step:
+            if self.options.cells and self._ignition_logged_step != state.step:
                 self.stream.set_time("step", sequence=state.step)
                 self.stream.set_time("sim_time", duration=state.time)
                 self._log_ignition_time(model, state)
-        self.stream.flush()
+        self.stream.send_property(STATUS_PROPERTIES, rr.AnyValues(**self._status(error)))
+        try:
+            self.stream.flush(timeout_sec=FLUSH_TIMEOUT)
+        except Exception as exc:  # rerun's errors: a live viewer that went away, a timeout
+            if self.live is None:
+                raise
+            self.live_lost = f"the live viewer at {self.live.url} stopped taking the run ({exc})"
         self.stream.disconnect()
         self.stream = None
-        os.replace(self.partial, self.path)
-        self.written = True
+        if self.file is None:
+            return
+        # A run stopped before it recorded more than its first frame does not replace a
+        # recording that was there.
+        stopped = isinstance(error, KeyboardInterrupt)
+        self.kept_previous = stopped and self._frames <= 1 and self.path.exists()
+        try:
+            self.file.finish(keep=not self.kept_previous)
+        except RecordingError:
+            if isinstance(error, RecordingError):
+                return  # the run already stops with this error
+            raise
+        self.written = not self.kept_previous
+
+    def _status(self, error: BaseException | None) -> dict[str, object]:
+        """How the run ended, as the recording stores it: ``complete``, ``interrupted``
+        (Ctrl-C, SIGTERM) or ``failed`` (with the error), and its last recorded step
+        and time."""
+        model_state = self._last_state[1] if self._last_state is not None else None
+        step = model_state.step if model_state is not None else 0
+        status = ("complete" if error is None
+                  else "interrupted" if isinstance(error, KeyboardInterrupt) else "failed")
+        return {"status": status, "last_step": step, "total_steps": self.total_steps,
+                "last_time": model_state.time if model_state is not None else 0.0,
+                "reason": "" if error is None else str(error) or type(error).__name__}

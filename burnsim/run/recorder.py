@@ -32,7 +32,7 @@ class Recorder:
 
     The simulation calls :meth:`open` once before the first frame,
     :meth:`frame` at the recording frame rate (step 0 included), and
-    :meth:`close` once at the end, also when the run stops early.
+    :meth:`close` once at the end, also when the run stops early (with what stopped it).
     """
 
     def open(self, run: RunInfo, model: Model) -> None:
@@ -41,8 +41,9 @@ class Recorder:
     def frame(self, model: Model, state: State, metrics: dict[str, float]) -> None:
         """Record the current ``state`` and its ``metrics``."""
 
-    def close(self) -> None:
-        """Flush and finish; the output must be readable after this."""
+    def close(self, error: BaseException | None = None) -> None:
+        """Flush and finish; the output must be readable after this. ``error`` is what
+        stopped the run early (a non-finite state, Ctrl-C), None for a run that ended."""
 
 
 class NullRecorder(Recorder):

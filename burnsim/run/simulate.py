@@ -10,9 +10,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from burnsim.config import Experiment
-from burnsim.config.files import config_hash, config_json
-from burnsim.errors import NonFiniteStateError
-from burnsim.run.metrics import evaluate
+from burnsim.config.files import check_inputs, config_hash, config_json, validate
+from burnsim.errors import (
+    NonFiniteStateError,
+    NotConvergedError,
+    UnphysicalStateError,
+    UsageError,
+)
+from burnsim.run.metrics import evaluate, most_stretched_spring
 from burnsim.run.model import Model, build_model
 from burnsim.run.recorder import NullRecorder, Recorder, RunInfo
 from burnsim.run.state import State, initial_state
@@ -99,6 +104,79 @@ def run_info(config: Experiment) -> RunInfo:
                    __version__)
 
 
+def advance(model: Model, state: State) -> None:
+    """One step; a solver that does not converge stops the run with its step and time."""
+    try:
+        step(model, state)
+    except NotConvergedError as exc:
+        raise UnphysicalStateError(exc.what, state.step + 1, state.time + model.dt,
+                                   exc.where) from None
+
+
+def torn_where(model: Model, state: State) -> str:
+    """Where the most stretched spring of the lattice is, in words."""
+    spring, middle = most_stretched_spring(model, state)
+    return (f"spring {spring} at ({middle[0]:.3f}, {middle[1]:.3f}, {middle[2]:.3f}) m "
+            "(raise lattice.tear_strain only for a material that stretches this far)")
+
+
+def runnable(config: Experiment, steps: int | None) -> Experiment:
+    """``config`` checked as ``burnsim run`` checks it before it steps: a validated
+    :class:`Experiment` (a dict is validated into one), a step count within the cap, the
+    mask files it reads and the memory it takes here; a ConfigError naming the field
+    otherwise, or a UsageError for what is not a config at all."""
+    if isinstance(config, dict):
+        config = validate(config, "config")
+    if not isinstance(config, Experiment):
+        raise UsageError(f"simulate() takes an Experiment (burnsim.load_experiment) or a "
+                         f"dict of its fields, not {type(config).__name__}")
+    if steps is not None:
+        if isinstance(steps, bool) or not isinstance(steps, int):
+            raise UsageError(f"steps = {steps!r}: must be a whole number")
+        config = validate({**config.model_dump(mode="json", exclude={"duration", "steps"}),
+                           "steps": steps}, "simulate(steps=...)", {"steps": f"steps={steps}"})
+    check_inputs(config, config.name)
+    return config
+
+
+def run_loop(config: Experiment, model: Model, state: State, recorder: Recorder,
+             history: History, frames: list[int],
+             progress: Callable[[int, int], None] | None) -> None:
+    """Step ``state`` to the end of the run: metrics after every step (each checked
+    finite, the lattice's strain within ``lattice.tear_strain``), frames to ``recorder``
+    at the frame rate. A blow-up is reported once, by these checks, not as numpy
+    warnings."""
+    total = model.steps
+    # The tear bound is the dynamics' (ours): Melek's chain of rigid folds is a kinematic
+    # baseline whose overstretch is the result it shows (Fig. 6), not a state to stop.
+    lattice = config.lattice
+    tear_strain = (lattice.tear_strain if lattice is not None and lattice.model != "melek"
+                   else math.inf)
+    schedule = set(frame_schedule(model.dt, total, model.frame_rate).tolist())
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        if progress is not None:
+            progress(0, total)
+        for k in range(total + 1):
+            if k > 0:
+                advance(model, state)
+            values = evaluate(model, state)
+            for name, value in values.items():
+                if not math.isfinite(value):
+                    raise NonFiniteStateError(f"metric {name}", state.step, state.time,
+                                              "in the metrics of the whole sheet")
+            if values.get("strain_max", 0.0) > tear_strain:
+                raise UnphysicalStateError(
+                    f"a spring strained by {values['strain_max']:.3g}, past "
+                    f"lattice.tear_strain = {tear_strain:g}", state.step, state.time,
+                    torn_where(model, state))
+            history.append(values)
+            if k in schedule:
+                recorder.frame(model, state, values)
+                frames.append(k)
+            if progress is not None and k > 0:
+                progress(k, total)
+
+
 def simulate(config: Experiment, *, recorder: Recorder | None = None,
              steps: int | None = None,
              progress: Callable[[int, int], None] | None = None,
@@ -118,41 +196,26 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
     :class:`~burnsim.errors.NonFiniteStateError`, Ctrl-C raises
     KeyboardInterrupt), so what was recorded stays readable.
     """
+    config = runnable(config, steps)
     recorder = recorder or NullRecorder()
-    building = time.perf_counter()
-    rng = np.random.default_rng(config.seed)
-    model = build_model(config, rng)
-    total = model.steps if steps is None else steps
-    state = initial_state(model, rng)
-    build_time = time.perf_counter() - building
-    if on_built is not None:
-        on_built(build_time)
-    history = History(total + 1)
-    schedule = set(frame_schedule(model.dt, total, model.frame_rate).tolist())
-    frames: list[int] = []
-    started = time.perf_counter()
-    recorder.open(run_info(config), model)
-    # A blow-up is reported once, by the finiteness checks, not as numpy warnings.
+    stopped: BaseException | None = None
     try:
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            if progress is not None:
-                progress(0, total)
-            for k in range(total + 1):
-                if k > 0:
-                    step(model, state)
-                values = evaluate(model, state)
-                for name, value in values.items():
-                    if not math.isfinite(value):
-                        raise NonFiniteStateError(f"metric {name}", state.step, state.time,
-                                                  "in the metrics of the whole sheet")
-                history.append(values)
-                if k in schedule:
-                    recorder.frame(model, state, values)
-                    frames.append(k)
-                if progress is not None and k > 0:
-                    progress(k, total)
+        building = time.perf_counter()
+        rng = np.random.default_rng(config.seed)
+        model = build_model(config, rng)
+        state = initial_state(model, rng)
+        build_time = time.perf_counter() - building
+        if on_built is not None:
+            on_built(build_time)
+        history, frames = History(model.steps + 1), []
+        started = time.perf_counter()
+        recorder.open(run_info(config), model)
+        run_loop(config, model, state, recorder, history, frames, progress)
+    except BaseException as exc:
+        stopped = exc
+        raise
     finally:
-        recorder.close()
+        recorder.close(stopped)
     wall = time.perf_counter() - started
-    times = np.arange(total + 1) * model.dt
+    times = np.arange(model.steps + 1) * model.dt
     return Result(config, model, state, times, history.arrays(), frames, wall, build_time)
