@@ -123,3 +123,98 @@ class DisplayMesh:
         """Vertex positions ``((D + 1)^2, 3)`` float32 [m] of the flat sheet at z = 0."""
         flat = np.concatenate([self.corners, np.zeros(self.corners.shape[:2] + (1,))], axis=-1)
         return flat.reshape(-1, 3).astype(np.float32)
+
+
+#: A flame tongue's rings: (share of its height, share of its base radius) from the base
+#: up, then the tip: it swells a little above the base and tapers to a point.
+TONGUE_RINGS = ((0.0, 1.0), (0.3, 1.15), (0.65, 0.6))
+TONGUE_SIDES = 6
+
+
+def _tongue_topology(count: int) -> np.ndarray:
+    """Triangles (count * 6 * (2 * rings - 1), 3) uint32 of ``count`` tongues whose
+    vertices lie ring after ring (TONGUE_SIDES each), then the tip."""
+    sides, rings = TONGUE_SIDES, len(TONGUE_RINGS)
+    per = sides * rings + 1
+    k = np.arange(sides)
+    faces = []
+    for ring in range(rings - 1):
+        a, b = ring * sides + k, ring * sides + (k + 1) % sides
+        faces += [np.stack([a, b, b + sides], 1), np.stack([a, b + sides, a + sides], 1)]
+    top = (rings - 1) * sides
+    faces.append(np.stack([top + k, top + (k + 1) % sides, np.full(sides, per - 1)], 1))
+    one = np.concatenate(faces)
+    return (one[None] + per * np.arange(count)[:, None, None]).reshape(-1, 3).astype(np.uint32)
+
+
+def flame_tongues(bases: np.ndarray, tips: np.ndarray, radius: float,
+                  up: np.ndarray, ramp) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A flame surface: one tapered tongue from each base point up to its tip height.
+
+    ``bases`` (T, 3) [m] points on the burning sheet, ``tips`` (T,) [m] each flame's height
+    above its base along ``up`` (3,) (unit, against gravity), ``radius`` [m] the tongues'
+    base radius, ``ramp(share)`` the colour (K, 3) at a share of the way from the glow
+    temperature (0) to the flame's birth temperature (1): yellow-white at the base, deep
+    red at the tip, as the gas cools rising. Returns vertex positions (V, 3) float32 [m],
+    vertex colours (V, 3) uint8 and triangles (F, 3) uint32.
+    """
+    count = len(bases)
+    side, other = _across(up)
+    angle = 2 * np.pi * np.arange(TONGUE_SIDES) / TONGUE_SIDES
+    circle = np.cos(angle)[:, None] * side + np.sin(angle)[:, None] * other  # (S, 3)
+    heights = np.array([h for h, _ in TONGUE_RINGS] + [1.0])
+    widths = np.array([w for _, w in TONGUE_RINGS])
+    rings = (radius * widths[None, :, None, None] * circle[None, None]
+             + heights[None, :-1, None, None] * tips[:, None, None, None] * up)
+    ring_points = bases[:, None, None, :] + rings  # (T, R, S, 3)
+    tip_points = bases + tips[:, None] * up  # (T, 3)
+    points = np.concatenate([ring_points.reshape(count, -1, 3), tip_points[:, None]], axis=1)
+    shades = np.repeat(ramp(1.0 - heights), [TONGUE_SIDES] * len(TONGUE_RINGS) + [1], axis=0)
+    colours = np.broadcast_to(shades, (count, *shades.shape))
+    return (points.reshape(-1, 3).astype(np.float32),
+            np.round(colours).reshape(-1, 3).astype(np.uint8), _tongue_topology(count))
+
+
+def flame_heights(bases: np.ndarray, flame: np.ndarray, up: np.ndarray,
+                  reach: float) -> np.ndarray:
+    """How high the flame stands over each base point (T, 3) [m]: twice the mean height
+    above the base, along ``up`` (a unit vector), of the glowing gas ``flame`` (P, 3) [m]
+    in the base's column of side ``reach`` [m] across ``up`` and the eight around it (gas
+    rising evenly from the sheet to a height H has its mean at H / 2); 0 where none is
+    near. The gas is binned into columns once, so the cost is O(T + P). (T,) float64 [m]."""
+    if len(flame) == 0 or len(bases) == 0:
+        return np.zeros(len(bases))
+    side, other = _across(up)
+    plane = np.stack([flame @ side, flame @ other], axis=1)
+    low = plane.min(axis=0) - reach
+    size = np.floor((plane.max(axis=0) - low) / reach).astype(np.int64) + 3
+    column = np.floor((plane - low) / reach).astype(np.int64)
+    flat = column[:, 0] * size[1] + column[:, 1]
+    height = np.bincount(flat, flame @ up, size[0] * size[1]).reshape(size)
+    count = np.bincount(flat, None, size[0] * size[1]).reshape(size)
+    at = np.floor((np.stack([bases @ side, bases @ other], axis=1) - low) / reach)
+    at = at.astype(np.int64)
+    total, gas = np.zeros(len(bases)), np.zeros(len(bases))
+    for di in (-1, 0, 1):  # the base's column and its eight neighbours
+        for dj in (-1, 0, 1):
+            i, j = at[:, 0] + di, at[:, 1] + dj
+            inside = (i >= 0) & (i < size[0]) & (j >= 0) & (j < size[1])
+            total[inside] += height[i[inside], j[inside]]
+            gas[inside] += count[i[inside], j[inside]]
+    mean = np.divide(total, gas, out=bases @ up, where=gas > 0)
+    return np.maximum(2.0 * (mean - bases @ up), 0.0)
+
+
+def _across(up: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors across ``up`` (unit), at right angles to it and each other."""
+    side = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0])
+    side /= np.linalg.norm(side)
+    return side, np.cross(up, side)
+
+
+def burning_vertices(mesh: DisplayMesh, model: Model, state: State) -> np.ndarray:
+    """The display mesh's vertices beside a burning cell: indices (B,) int64."""
+    burning = np.zeros(state.cells.state.shape, bool)
+    burning[state.cells.burning] = True
+    return np.flatnonzero(np.logical_or.reduce([burning[index]
+                                                for index in mesh.corner_cells]))
