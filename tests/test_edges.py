@@ -328,12 +328,20 @@ def test_the_progress_bar_draws_on_stderr_beside_the_messages():
 def test_a_first_run_says_the_kernels_compile_and_a_slow_build_is_not_silent(monkeypatch):
     import burnsim.cli.base as base
     import burnsim.cli.commands as commands
+    import burnsim.run.simulate as simulate
 
+    build = simulate.build_model
+
+    def slow_build(*args):  # a build of some seconds, as a large sheet's
+        time.sleep(0.3)
+        return build(*args)
+
+    monkeypatch.setattr(simulate, "build_model", slow_build)
     monkeypatch.setattr(commands, "kernels_cached", lambda: False)
-    monkeypatch.setattr(base, "PROGRESS_EVERY", 0.02)
+    monkeypatch.setattr(base, "PROGRESS_EVERY", 0.05)
     done = CliRunner().invoke(app, ["run", "paper", "--no-record", "--steps", "3",
                                     "--set", "sheet.cells=64"])
     assert done.exit_code == 0, done.output
     assert "compiling kernels (first run only)" in done.stderr
-    assert "building the model (" in done.stderr or "first step (" in done.stderr
+    assert "building the model (" in done.stderr  # a line while it builds
     assert base.kernels_cached()  # the runs so far filled the cache beside the package

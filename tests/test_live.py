@@ -56,16 +56,27 @@ class Receiver:
         self.process = subprocess.Popen(
             [RERUN, "--serve-grpc", "--bind", "127.0.0.1", "--port", str(self.port),
              "--save", str(self.saved)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            env=dict(os.environ, CI="1", RUST_LOG="off"))
+            env=dict(os.environ, CI="1", RUST_LOG="off"), start_new_session=True)
         wait_for_port(self.port)
+
+    def signal(self, signum) -> None:
+        """To the server and the viewer binary its ``rerun`` script starts."""
+        try:
+            os.killpg(self.process.pid, signum)
+        except ProcessLookupError:
+            pass
+
+    def kill(self) -> None:
+        self.signal(signal.SIGKILL)
+        self.process.wait(timeout=20)
 
     def stop(self) -> Path:
         time.sleep(1.0)  # what is in flight lands
-        self.process.send_signal(signal.SIGINT)
+        self.signal(signal.SIGINT)
         try:
             self.process.wait(timeout=20)
         except subprocess.TimeoutExpired:
-            self.process.kill()
+            self.kill()
         return self.saved
 
 
@@ -73,8 +84,7 @@ class Receiver:
 def receiver(tmp_path):
     server = Receiver(tmp_path)
     yield server
-    if server.process.poll() is None:
-        server.process.kill()
+    server.kill()
 
 
 def assert_same_run(received: Path, recorded: Path) -> None:
@@ -138,9 +148,10 @@ def test_run_serve_hosts_the_run_until_stopped(tmp_path):
         got = tmp_path / "viewer.rrd"
         viewer = subprocess.Popen([RERUN, f"rerun+http://127.0.0.1:{port}/proxy", "--save",
                                    str(got)], stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL, env=dict(os.environ, CI="1"))
+                                  stderr=subprocess.DEVNULL, env=dict(os.environ, CI="1"),
+                                  start_new_session=True)
         time.sleep(4)
-        viewer.send_signal(signal.SIGINT)
+        os.killpg(viewer.pid, signal.SIGINT)
         viewer.wait(timeout=20)
         assert serving.poll() is None  # still serving for viewers
         serving.send_signal(signal.SIGINT)
@@ -178,15 +189,42 @@ def test_a_viewer_that_goes_away_mid_run_costs_the_run_nothing(tmp_path, receive
     out = tmp_path / "run.rrd"
     running = subprocess.Popen(
         [sys.executable, "-m", "burnsim.cli", "run", "spread-circle", "--set",
-         "sheet.cells=64", "--steps", "3000", "--out", str(out), "--connect", "--url",
+         "sheet.cells=64", "--steps", "6000", "--out", str(out), "--connect", "--url",
          receiver.url], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env=dict(os.environ, CI="1"))
     for line in running.stderr:
         if line.startswith("model built"):
             break
-    time.sleep(1.0)
-    receiver.process.kill()  # the viewer is closed while the run streams to it
+    receiver.kill()  # the viewer is closed as the run starts streaming to it
     _, stderr = running.communicate(timeout=120)
     assert running.returncode == 0, stderr
     assert "stopped taking the run" in stderr and f"the file {out} is whole" in stderr
     assert read_status(open_store(out)) == "complete"
+
+
+def test_record_in_a_notebook_shows_a_viewer_that_reads_the_run(tmp_path, monkeypatch):
+    pytest.importorskip("rerun_notebook")
+    from rerun import notebook
+
+    shown = []
+    monkeypatch.setattr(notebook.Viewer, "display", lambda self, *a, **k: shown.append(self))
+    port = free_port()
+    config = burnsim.load_experiment("spread-circle", ["sheet.cells=24"], steps=40)
+    assert burnsim.record(config, notebook=True, port=port).steps == 40
+    assert len(shown) == 1  # the cell's viewer, shown before the run streamed to it
+    got = tmp_path / "notebook.rrd"
+    viewer = subprocess.Popen([RERUN, f"rerun+http://127.0.0.1:{port}/proxy", "--save",
+                               str(got)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              env=dict(os.environ, CI="1"), start_new_session=True)
+    time.sleep(4)  # the run is over: the server still holds it for the viewer
+    os.killpg(viewer.pid, signal.SIGINT)
+    viewer.wait(timeout=20)
+    store = open_store(got)
+    assert read_status(store) == "complete" and read_metrics(store)["burnt_fraction"][0][-1] == 40
+
+
+def test_record_in_a_notebook_without_its_viewer_says_what_to_install(monkeypatch):
+    monkeypatch.setitem(sys.modules, "rerun_notebook", None)  # as if not installed
+    config = burnsim.load_experiment("spread-circle", ["sheet.cells=16"], steps=5)
+    with pytest.raises(burnsim.BurnsimError, match=r'pip install "burnsim\[notebook\]"'):
+        burnsim.record(config, notebook=True)

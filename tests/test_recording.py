@@ -435,3 +435,42 @@ def test_a_run_that_blows_up_stops_with_where_and_when_and_keeps_its_recording(t
     assert f"the recording so far is in {out}" in errors[0]
     assert rerun_cli("rrd", "verify", str(out)).returncode == 0
     assert read_summary(out).frames >= 6  # steps 0, 2, ..., 10 at 15 frames/s
+
+
+def test_a_flame_stands_as_tall_as_the_glowing_gas_above_it():
+    """Gas rising evenly from a patch of the sheet to 6 cm stands a 6 cm flame over the
+    patch and none beside it; each tongue tapers from its base radius to its tip, and goes
+    from the birth colour at its base to the glow colour at its tip."""
+    from burnsim.recording.layout import flame_ramp
+    from burnsim.run.appearance import TONGUE_SIDES, flame_heights, flame_tongues
+
+    rng = np.random.default_rng(3)
+    up = np.array([0.0, 0.0, 1.0])
+    gas = np.column_stack([rng.uniform(0.10, 0.14, 4000), rng.uniform(0.10, 0.14, 4000),
+                           rng.uniform(0.0, 0.06, 4000)])
+    bases = np.array([[0.12, 0.12, 0.0], [0.25, 0.25, 0.0]])
+    heights = flame_heights(bases, gas, up, reach=0.01)
+    assert heights[0] == pytest.approx(0.06, rel=0.03) and heights[1] == 0.0
+    points, colours, triangles = flame_tongues(bases[:1], heights[:1], 0.005, up, flame_ramp)
+    assert triangles.max() == len(points) - 1
+    across = np.linalg.norm(points[:, :2] - bases[0, :2], axis=1)
+    assert across[:TONGUE_SIDES] == pytest.approx(0.005) and across[-1] < 1e-6
+    assert points[:, 2].min() == 0.0 and points[-1, 2] == pytest.approx(heights[0])
+    np.testing.assert_array_equal(colours[0], np.round(flame_ramp(1.0)[0]))
+    np.testing.assert_array_equal(colours[-1], np.round(flame_ramp(0.0)[0]))
+
+
+def test_the_recorded_flames_stand_over_the_burning_sheet(tmp_path, small_config):
+    config = small_config("paper", cells=32, steps=90, extra=["lattice.nx=8", "lattice.ny=8"])
+    path = tmp_path / "flames.rrd"
+    result = record(config, path)
+    table = open_store(path).reader("step", contents="/fire/flames").to_arrow_table()
+    last = [p for p in table["/fire/flames:Mesh3D:vertex_positions"].to_pylist() if p][-1]
+    points = np.asarray(last)
+    particles = result.state.particles
+    assert len(points) > 0 and particles.alive.any()
+    top = particles.position[particles.alive, 2].max()
+    assert points[:, 2].max() <= top + 1e-6  # never above the gas that makes it
+    sheet = result.state.lattice.positions
+    assert (points[:, :2] >= sheet[:, :2].min(axis=0) - 0.02).all()  # over the sheet
+    assert (points[:, :2] <= sheet[:, :2].max(axis=0) + 0.02).all()

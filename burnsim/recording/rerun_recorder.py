@@ -52,6 +52,7 @@ import rerun as rr
 from burnsim.config import Experiment
 from burnsim.errors import BurnsimError
 from burnsim.fire.cells import STATE_NAMES
+from burnsim.recording.flames import FlameSurface
 from burnsim.recording.layout import (
     APPLICATION_ID,
     LATTICE_LINE_COLOUR,
@@ -64,7 +65,6 @@ from burnsim.recording.layout import (
     STATUS_PROPERTIES,
     blueprint,
     comparison_blueprint,
-    flame_ramp,
     grid_lines,
     line_strips,
     metric_colours,
@@ -74,13 +74,7 @@ from burnsim.recording.layout import (
     with_stable_ids,
 )
 from burnsim.recording.sinks import LiveSession, RecordingError, RecordingFile
-from burnsim.run.appearance import (
-    DisplayMesh,
-    burning_vertices,
-    display_cells,
-    flame_heights,
-    flame_tongues,
-)
+from burnsim.run.appearance import DisplayMesh, display_cells
 from burnsim.run.metrics import LIVE_SPRING
 from burnsim.run.model import Model
 from burnsim.run.recorder import Recorder, RunInfo
@@ -89,7 +83,7 @@ from burnsim.run.state import LatticeState, State
 #: Frames of metrics buffered before they are sent as columns.
 METRIC_BATCH = 64
 #: Seconds the closing flush may wait for a live viewer to take what is left [s].
-FLUSH_TIMEOUT = 120.0
+FLUSH_TIMEOUT = 30.0
 
 
 def seen_from_above(cells: np.ndarray) -> np.ndarray:
@@ -210,11 +204,11 @@ class RerunRecorder(Recorder):
         if model.particles is not None:
             if self.options.flames != "surface":
                 self._log_particle_style(model)
-            gravity = np.linalg.norm(model.gravity)
-            self._up = -model.gravity / gravity if gravity > 0 else np.array([0.0, 0, 1])
-            self._flames_shown = False
-            self.flame_mesh = self.mesh or DisplayMesh.build(model, display_cells(
-                model, self.options.mesh_cells, self.options.mesh_per_lattice_cell))
+            self.flames = FlameSurface(model, self.options.glow_temperature,
+                                       self.mesh or DisplayMesh.build(model, display_cells(
+                                           model, self.options.mesh_cells,
+                                           self.options.mesh_per_lattice_cell)),
+                                       self._sheets[0][1])
         if model.lattice is not None:
             self._strip_points, self._strip_springs = grid_lines(model.lattice)
             for prefix, _ in self._sheets:  # the lattice's style, once: colours and sizes
@@ -307,33 +301,10 @@ class RerunRecorder(Recorder):
             radii=self._band_radii[band[shown]]))
 
     def _log_flames(self, model: Model, state: State) -> None:
-        """The flame surface: a tongue over each burning vertex of the display mesh, as
-        tall as the glowing gas above it (the particles hotter than the glow
-        temperature), coloured from the birth temperature's yellow-white at its base to
-        the glow's deep red at its tip. Of the first sheet (ours in a comparison run)."""
-        mesh = self.flame_mesh
-        burning = burning_vertices(mesh, model, state)
-        lattice = getattr(state, self._sheets[0][1])
-        if burning.size and lattice is not None:
-            bases = mesh.positions(model, lattice.positions)[burning].astype(np.float64)
-        else:
-            bases = mesh.rest_positions()[burning].astype(np.float64)
-        pool = state.particles
-        glowing = pool.alive & (pool.temperature >= self.options.glow_temperature)
-        spacing = mesh.factor * model.grid.spacing
-        tips = flame_heights(bases, pool.position[glowing], self._up, spacing)
-        standing = tips > 0.5 * spacing  # a tongue, not a flat disc on the sheet
-        if not standing.any():
-            if self._flames_shown:
-                self.stream.log("/fire/flames", rr.Clear(recursive=False))
-            self._flames_shown = False
-            return
-        points, colours, triangles = flame_tongues(bases[standing], tips[standing],
-                                                   spacing, self._up, flame_ramp)
-        self.stream.log("/fire/flames", rr.Mesh3D(vertex_positions=points,
-                                                  vertex_colors=colours,
-                                                  triangle_indices=triangles))
-        self._flames_shown = True
+        """The flame surface of this frame (see :class:`FlameSurface`), when it changed."""
+        drawn = self.flames.archetype(model, state)
+        if drawn is not None:
+            self.stream.log("/fire/flames", drawn)
 
     def _log_particle_style(self, model: Model) -> None:
         """What every frame's particles share: each temperature band's colour, and the
@@ -365,7 +336,7 @@ class RerunRecorder(Recorder):
         grid = model.grid
         times = np.where(grid.unpad(state.front.ignited), grid.unpad(state.front.arrival), -1.0)
         self.stream.log("/sheet/ignition_time", rr.Tensor(
-            seen_from_above(times).astype(np.float32), dim_names=("y", "x")))
+            seen_from_above(times).astype(np.float32), dim_names=("y, far edge first", "x")))
         self._ignition_logged_step = state.step
 
     def close(self, error: BaseException | None = None) -> None:

@@ -29,6 +29,8 @@ from burnsim.errors import BurnsimError
 CHUNK = 1 << 20
 #: Seconds to wait for a viewer or server to take connections (a spawned viewer starts).
 REACH_TIMEOUT = 10.0
+#: Seconds a spawned viewer that listens must stay up to count as started [s].
+SPAWN_GRACE = 1.0
 #: The default gRPC proxy URL of a Rerun viewer, and its port.
 DEFAULT_PORT = 9876
 DEFAULT_URL = f"rerun+http://127.0.0.1:{DEFAULT_PORT}/proxy"
@@ -249,6 +251,11 @@ def spawn_viewer(port: int):
     import sys
     import tempfile
 
+    if sys.platform.startswith("linux") and not any(
+            os.environ.get(name) for name in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET")):
+        raise RecordingError("--spawn: no display here for a viewer (DISPLAY and "
+                             "WAYLAND_DISPLAY are unset); use --serve and open its web viewer, "
+                             "or --connect to a viewer elsewhere")
     log = tempfile.TemporaryFile()
     try:
         viewer = subprocess.Popen([sys.executable, "-m", "rerun", "--port", str(port)],
@@ -259,7 +266,9 @@ def spawn_viewer(port: int):
     deadline = time.monotonic() + REACH_TIMEOUT
     while viewer.poll() is None and time.monotonic() < deadline:
         if reachable("127.0.0.1", port, 0.0):
-            return viewer
+            time.sleep(SPAWN_GRACE)  # a viewer that cannot open its window ends by now
+            if viewer.poll() is None:
+                return viewer
         time.sleep(0.1)
     if viewer.poll() is None:
         viewer.kill()
@@ -272,9 +281,10 @@ def spawn_viewer(port: int):
 
 class LiveSession:
     """A live target opened for one or more runs: the URL every run streams to, and what
-    this process started for it (a served server, kept until :meth:`close`)."""
+    this process started for it (a served server, kept until :meth:`close`, with a web
+    viewer unless ``web`` is False)."""
 
-    def __init__(self, live: Live):
+    def __init__(self, live: Live, web: bool = True):
         import rerun as rr
 
         self.live = live
@@ -303,6 +313,8 @@ class LiveSession:
             self.url = f"rerun+http://127.0.0.1:{live.port}/proxy"
             if not reachable("127.0.0.1", live.port, REACH_TIMEOUT):
                 raise RecordingError(f"--serve: cannot serve on port {live.port}")
+            if not web:
+                return
             try:
                 rr.serve_web_viewer(web_port=live.web_port, open_browser=False,
                                     connect_to=self.url)

@@ -127,8 +127,8 @@ class DisplayMesh:
 
 #: A flame tongue's rings: (share of its height, share of its base radius) from the base
 #: up, then the tip: it swells a little above the base and tapers to a point.
-TONGUE_RINGS = ((0.0, 1.0), (0.3, 1.15), (0.65, 0.6))
-TONGUE_SIDES = 6
+TONGUE_RINGS = ((0.0, 1.0), (0.35, 1.1))
+TONGUE_SIDES = 5
 
 
 def _tongue_topology(count: int) -> np.ndarray:
