@@ -129,17 +129,28 @@ def live_options(spawn: bool, connect: bool, url: str, serve: bool, port: int,
         raise fail(str(exc)) from None
 
 
+def open_live(live: Live):
+    """The live session the options ask for (None when nothing is live), or exit 2 in one
+    line for a viewer that cannot be reached or started."""
+    if not live.wanted:
+        return None
+    from burnsim.recording.sinks import LiveSession
+
+    try:
+        return LiveSession(live)
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+
+
 def serve_until_stopped(session) -> None:
     """After a served run: keep the server up for viewers until Ctrl-C or SIGTERM, then
     stop it (exit 0: the run itself finished)."""
     import signal
     import time
 
-    where = session.web_url or session.url
-    typer.echo(f"serving the run at {session.url}"
-               + (f" (web viewer: {session.web_url})" if session.web_url else "")
-               + f"; open it with `rerun {session.url}`" * (where == session.url)
-               + "; Ctrl-C to stop", err=True)
+    viewer = (f" (web viewer: {session.web_url})" if session.web_url
+              else f"; open it with `rerun {session.url}`")
+    typer.echo(f"serving the run at {session.url}{viewer}; Ctrl-C to stop", err=True)
     previous = signal.signal(signal.SIGTERM, terminate)
     try:
         while True:

@@ -34,6 +34,7 @@ from burnsim.cli.base import (
     fail,
     kernels_cached,
     live_options,
+    open_live,
     progress_bar,
     rerun_logs,
     serve_until_stopped,
@@ -269,10 +270,9 @@ def open_recorder(target: Path | None, config: Experiment, live, force: bool):
     if target is None and not live.wanted:
         return None, None
     from burnsim.recording.rerun_recorder import RerunRecorder
-    from burnsim.recording.sinks import LiveSession
 
+    session = open_live(live)
     try:
-        session = LiveSession(live) if live.wanted else None
         recorder = RerunRecorder(target, config, session)
         recorder.reserve(replace=force)
     except BurnsimError as exc:

@@ -25,6 +25,7 @@ from burnsim.cli.base import (
     WebPort,
     fail,
     live_options,
+    open_live,
     progress_bar,
     rerun_logs,
     serve_until_stopped,
@@ -85,14 +86,8 @@ def sweep(
         raise fail(f"--out {out}: holds an earlier sweep ({', '.join(earlier[:3])}"
                    f"{', ...' if len(earlier) > 3 else ''}); pass --force to replace it, or "
                    "give another --out")
-    session = None
-    if live.wanted:
-        from burnsim.recording.sinks import LiveSession
-
-        try:
-            session = LiveSession(live)
-        except BurnsimError as exc:
-            raise fail(str(exc)) from None
+    session = open_live(live)
+    if session is not None:
         variants = [replace(v, live=session.url) for v in variants]
         typer.echo(f"streaming every run live to {session.url}", err=True)
     created = not out.exists()
@@ -136,8 +131,6 @@ def sweep(
         signal.signal(signal.SIGTERM, previous)
         if bar is not None:
             bar.stop()
-        if session is not None and not session.serving:
-            session.close()
     if rows:
         write_overlay_of(rows, out, experiment)
     if stopped is not None:

@@ -128,13 +128,6 @@ class RerunRecorder(Recorder):
         self._band_radii = np.zeros(0, np.float32)
         self._frames = 0
 
-    def check_writable(self) -> None:
-        """A BurnsimError now if the recording cannot be written where it goes (before
-        Rerun sees the path, so an unwritable one is one clear error, and a run can refuse
-        it before it builds anything)."""
-        if self.file is not None:
-            self.file.check_writable()
-
     def reserve(self, replace: bool = False) -> None:
         """Take the file's lock now (a second writer of the path is refused while this
         run holds it), and refuse a file that is there unless ``replace``: checked under
@@ -159,9 +152,8 @@ class RerunRecorder(Recorder):
                                  else blueprint(), run.experiment)
         sinks = []
         if self.file is not None:
-            self.file.check_writable()
-            if not self.file.locked:
-                self.file.acquire()
+            if not self.file.locked:  # a caller that did not reserve it: taken now
+                self.reserve(replace=True)
             try:
                 sinks.append(self.file.sink())
             except BurnsimError:
@@ -387,12 +379,12 @@ class RerunRecorder(Recorder):
 
     def _status(self, error: BaseException | None) -> dict[str, object]:
         """How the run ended, as the recording stores it: ``complete``, ``interrupted``
-        (Ctrl-C, SIGTERM) or ``failed`` (with the error), and its last recorded step
-        and time."""
-        model_state = self._last_state[1] if self._last_state is not None else None
-        step = model_state.step if model_state is not None else 0
+        (Ctrl-C, SIGTERM) or ``failed`` (with the error), and the step and time the run
+        reached (the state the recorder was last handed, as it stands now)."""
+        state = self._last_state[1] if self._last_state is not None else None
         status = ("complete" if error is None
                   else "interrupted" if isinstance(error, KeyboardInterrupt) else "failed")
-        return {"status": status, "last_step": step, "total_steps": self.total_steps,
-                "last_time": model_state.time if model_state is not None else 0.0,
+        return {"status": status, "last_step": state.step if state is not None else 0,
+                "total_steps": self.total_steps,
+                "last_time": state.time if state is not None else 0.0,
                 "reason": "" if error is None else str(error) or type(error).__name__}

@@ -290,7 +290,6 @@ class LiveSession:
         self.live = live
         self.web_url: str | None = None
         self._host = None
-        self._viewer = None
         if live.connect is not None:
             host, port = parse_url(live.connect)
             if not reachable(host, port, 2.0):
@@ -302,7 +301,7 @@ class LiveSession:
             if reachable("127.0.0.1", live.port, 0.0):
                 raise RecordingError(f"--spawn: port {live.port} is taken (is a viewer "
                                      f"already running? then --connect to it)")
-            self._viewer = spawn_viewer(live.port)
+            spawn_viewer(live.port)  # its own process: it outlives the run
             self.url = f"rerun+http://127.0.0.1:{live.port}/proxy"
         else:
             if reachable("127.0.0.1", live.port, 0.0):

@@ -128,8 +128,9 @@ def runnable(config: Experiment, steps: int | None) -> Experiment:
     if isinstance(config, dict):
         config = validate(config, "config")
     if not isinstance(config, Experiment):
-        raise UsageError(f"simulate() takes an Experiment (burnsim.load_experiment) or a "
-                         f"dict of its fields, not {type(config).__name__}")
+        raise UsageError(f"simulate() and record() take an Experiment "
+                         f"(burnsim.load_experiment) or a dict of its fields, not "
+                         f"{type(config).__name__}")
     if steps is not None:
         if isinstance(steps, bool) or not isinstance(steps, int):
             raise UsageError(f"steps = {steps!r}: must be a whole number")
