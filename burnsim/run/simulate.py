@@ -116,7 +116,8 @@ def advance(model: Model, state: State) -> None:
 def torn_where(model: Model, state: State) -> str:
     """Where the most stretched spring of the lattice is, in words."""
     spring, middle = most_stretched_spring(model, state)
-    return (f"spring {spring} at ({middle[0]:.3f}, {middle[1]:.3f}, {middle[2]:.3f}) m "
+    return (f"spring {spring} at ({middle[0]:.3g}, {middle[1]:.3g}, {middle[2]:.3g}) m: a "
+            "state no sheet survives, a blow-up of the solver or a load past the material's "
             "(raise lattice.tear_strain only for a material that stretches this far)")
 
 
