@@ -111,3 +111,44 @@ def test_long_modules_say_why(module):
     if lines > 400:
         docstring = ast.get_docstring(ast.parse(path.read_text())) or ""
         assert "lines" in docstring, f"{module} has {lines} lines and no reason in its docstring"
+
+
+def test_the_shell_and_the_fire_take_plain_values():
+    """The fire and the shell are functions of arrays and plain constants: they import
+    neither the config's pydantic models nor pydantic itself (the run reads the config)."""
+    leaks = []
+    for module, path in modules().items():
+        if part(module) not in ("fire", "shell"):
+            continue
+        names = {alias.name if isinstance(node, ast.Import) else node.module or ""
+                 for node in ast.walk(ast.parse(path.read_text()))
+                 if isinstance(node, (ast.Import, ast.ImportFrom))
+                 for alias in node.names}
+        leaks += [f"{module} -> {name}" for name in names
+                  if name.startswith(("burnsim.config", "pydantic"))]
+    assert leaks == []
+
+
+def test_a_scheme_is_chosen_in_one_place():
+    """No module compares a scheme's name: the config's checks read its traits
+    (``config.schema.SCHEMES``) and the run builds its solver by name once
+    (``shell.solvers.make_solver``)."""
+    from burnsim.config.schema import SCHEMES
+
+    found = []
+    for module, path in modules().items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Compare):
+                for side in [node.left, *node.comparators]:
+                    if isinstance(side, ast.Constant) and side.value in SCHEMES:
+                        found.append(f"{module}:{node.lineno}")
+    assert found == []
+
+
+def test_every_scheme_has_its_solver_and_the_same_traits():
+    from burnsim.config.schema import SCHEMES
+    from burnsim.shell.solvers import SOLVERS
+
+    assert set(SOLVERS) == set(SCHEMES)
+    for name, solver in SOLVERS.items():
+        assert solver.substepped == SCHEMES[name].substepped, name

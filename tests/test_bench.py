@@ -39,7 +39,7 @@ def test_the_suite_writes_every_section(tmp_path, monkeypatch):
     assert [s["experiment"] for s in report["scenes"]] == ["spread-circle"]
     assert [r["N"] for r in report["scaling"]["rows"]] == [64, 128]
     assert {r["scheme"] for r in report["integrators"]} == {"explicit", "symplectic",
-                                                             "implicit"}
+                                                             "implicit", "midsurface"}
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for section in ("## Spread", "## Heat", "## Integrators", "## Scenes", "## Scaling"):
         assert section in done.stdout
@@ -81,3 +81,19 @@ def test_bench_materials_prints_every_named_sheet_and_refuses_a_flat_one():
     assert "board" in line
     flat = CliRunner().invoke(app, ["bench", "materials", "spread-circle"])
     assert flat.exit_code == 2 and "a flat sheet (no lattice)" in flat.stderr
+
+
+def test_the_swing_bench_tables_every_scheme_and_refuses_a_bad_duration():
+    done = CliRunner().invoke(app, ["bench", "swing", "hard-paper", "--seconds", "0.5"])
+    assert done.exit_code == 0, done.output
+    rows = [line.split("|")[1:-1] for line in done.stdout.splitlines()
+            if line.startswith("| hard-paper")]
+    assert [r[1].strip() for r in rows] == ["symplectic", "implicit", "midsurface"]
+    midsurface = rows[2]
+    assert float(midsurface[2].strip(" %")) < 0.5  # no energy gained
+    assert midsurface[4].strip() == "0"  # no couple turned over
+    refused = CliRunner().invoke(app, ["bench", "swing", "--seconds", "0"])
+    assert refused.exit_code == 2 and "--seconds = 0.0: allowed range is (0, 60]" in (
+        refused.stderr)
+    flat = CliRunner().invoke(app, ["bench", "swing", "spread-circle"])
+    assert flat.exit_code == 2 and "a flat sheet" in flat.stderr

@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from burnsim.config.files import validate
-from burnsim.run import sheet
 from burnsim.run.scenes import lattice_config, lattice_scene
 from burnsim.shell import contact, deformation
 from burnsim.shell.geometry import crossings, mesh_edges, mid_triangles
+from burnsim.shell.solvers import Control, make_solver
+from burnsim.shell.step import touching_candidates
 
 #: A 30 cm sheet on a 24 x 24 lattice whose rest shape curls it along x to a 20 cm
 #: circumference: 1.5 turns, so without contact the roll passes through itself.
@@ -37,8 +38,10 @@ def roll(self_contact):
     triangles = mid_triangles(lattice.nx, lattice.ny)
     edges = mesh_edges(triangles)
     found = []
+    solver = make_solver(lattice)
     for step in range(90):
-        sheet.integrate(lattice, ls, np.zeros_like(ls.positions), config.dt)
+        solver.step(ls, ls, Control(np.zeros_like(ls.positions)),
+                    touching_candidates(lattice, ls), config.dt)
         if step % 10 == 9:
             found.append(len(crossings(midpoints(lattice, ls), triangles, edges)))
     return found, lattice, ls

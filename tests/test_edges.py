@@ -228,7 +228,7 @@ def test_a_spring_stretched_past_the_tear_strain_stops_the_run_with_where_and_wh
 
 
 def test_an_implicit_solve_that_does_not_converge_stops_the_run(small_config):
-    config = small_config("silk", cells=32, steps=5, extra=[
+    config = small_config("cloth", cells=32, steps=5, extra=[
         "lattice.nx=6", "lattice.ny=6", 'integrator.scheme="implicit"',
         "integrator.max_iterations=1", "integrator.tolerance=1e-300"])
     with pytest.raises(UnphysicalStateError, match="the implicit solve did not converge"):

@@ -64,4 +64,4 @@ def test_bernstein_is_global_and_smooths_one_vertex_away():
         positions[layer * lattice.couples + 8 * (lattice.nx + 1) + 8, 2] += 1.0
     moved = corners_of(model, positions)[..., 2]
     assert (moved[1:-1, 1:-1] > 0).all()  # the whole sheet (but its edges) moves a little
-    assert moved.max() < 0.05  # and no point follows the control vertex (DESIGN.md: 0.04)
+    assert moved.max() < 0.05  # no point follows the control vertex (0.04 of its move, measured)

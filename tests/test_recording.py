@@ -418,10 +418,10 @@ def test_a_run_that_blows_up_stops_with_where_and_when_and_keeps_its_recording(t
     simulate_module = importlib.import_module("burnsim.run.simulate")  # the module, not the fn
     real_step = simulate_module.step
 
-    def blowing_up(model, state):
+    def blowing_up(model, state, solver):
         if state.step == 10:
             state.lattice.velocities[0] = np.inf
-        real_step(model, state)
+        real_step(model, state, solver)
 
     monkeypatch.setattr(simulate_module, "step", blowing_up)
     out = tmp_path / "blown.rrd"

@@ -85,14 +85,16 @@ def test_no_couple_turns_over_in_any_scene(runs):
         assert result.metrics["inverted_couples"].max() == 0, name
 
 
-def test_the_burning_silk_keeps_every_couple_on_its_side_at_a_curl_its_lattice_resolves():
-    """Over 20 s of the burn (the first turn over came at 10-12 s at 40 /m): at the scene's
-    max_curvature no couple turns over; at 40 /m, a turn of 0.75 rad from one couple to the
-    next, couples curled about both axes at once do."""
-    config = load_experiment("silk", REDUCED, steps=600)
-    assert simulate(config).metrics["inverted_couples"].max() == 0
-    tight = load_experiment("silk", REDUCED + ["lattice.max_curvature=40.0"], steps=600)
-    assert simulate(tight).metrics["inverted_couples"].max() > 0
+def test_the_burning_silk_keeps_every_couple_on_its_side_at_any_curl():
+    """Over 20 s of the burn: at the scene's max_curvature and at 40 /m (a turn of 0.75 rad
+    from one couple to the next, where the two-face symplectic scheme turned couples curled
+    about both axes at once over from 10-12 s), no couple turns over: the midsurface scheme
+    carries the faces along the mid-surface's normal."""
+    for curvature in (20.0, 40.0):
+        config = load_experiment("silk", REDUCED + [f"lattice.max_curvature={curvature}"],
+                                 steps=600)
+        assert config.integrator.scheme == "midsurface"
+        assert simulate(config).metrics["inverted_couples"].max() == 0, curvature
 
 
 def test_cloth_ends_lower_than_paper(runs):

@@ -4,10 +4,11 @@ strip, which must not depend on dt or the lattice size, and must stay when the h
 import numpy as np
 import pytest
 
-from burnsim.run import sheet
 from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
 from burnsim.shell import deformation, forces
 from burnsim.shell.lattice import bending_stiffness
+from burnsim.shell.solvers import make_solver
+from burnsim.shell.step import outer_forces, step_lattice
 
 SIDE, THICKNESS, AREAL_MASS = 0.3, 0.02, 0.08  # m, m, kg/m^2 (80 g/m^2 paper)
 
@@ -78,12 +79,13 @@ def heated_strip(n: int, dt: float, alpha: float = 0.05, heat_rate: float = 1.0,
                             scheme="implicit", thickness=THICKNESS, alpha=alpha)
     model, state, _ = lattice_scene(config)
     lattice, ls = model.lattice, state.lattice
+    solver = make_solver(lattice)
     heated = int(round(heating / dt))
     for k in range(heated + int(round(holding / dt))):
         ls.heat = np.zeros(len(ls.positions))
         if k < heated:
             ls.heat[lattice.couples:] = heat_rate * dt
-        sheet.step_ours(lattice, ls, k * dt, dt)
+        step_lattice(lattice, ls, solver, k * dt, dt)
     mid = ls.positions.reshape(2, n + 1, n + 1, 3).mean(axis=0)
     rows = np.array([circle_curvature(mid[j][:, [0, 2]]) for j in range(n + 1)])
     return rows, mid
@@ -115,12 +117,13 @@ def curled_sheet(n: int, curvature: float) -> np.ndarray:
                             scheme="implicit", thickness=0.002)
     model, state, _ = lattice_scene(config)
     lattice, ls = model.lattice, state.lattice
+    solver = make_solver(lattice)
     ls.curvature[:, 0] = curvature
     ls.rest_length = deformation.rest_lengths(ls.curvature, lattice.spring_span,
                                               lattice.spring_planar, lattice.spring_rise,
                                               lattice.spring_height, lattice.spring_direction2)
     for k in range(90):  # no heat: the rest shape stays as set
-        sheet.step_ours(lattice, ls, k * config.dt, config.dt)
+        step_lattice(lattice, ls, solver, k * config.dt, config.dt)
     mid = ls.positions.reshape(2, n + 1, n + 1, 3).mean(axis=0)
     return np.array([circle_curvature(mid[j][:, [0, 2]]) for j in range(n + 1)])
 
@@ -156,11 +159,12 @@ def test_heated_sheet_on_a_table_lifts_its_edges_the_same_at_any_dt(dt):
         config.environment.ground = -THICKNESS / 2
         model, state, _ = lattice_scene(config)
         lattice, ls = model.lattice, state.lattice
+        solver = make_solver(lattice)
         for k in range(int(round(3.0 / step))):
             ls.heat = np.zeros(len(ls.positions))
             if k * step < 2.0:
                 ls.heat[lattice.couples:] = step
-            sheet.step_ours(lattice, ls, k * step, step)
+            step_lattice(lattice, ls, solver, k * step, step)
         return ls.positions[:, 2].max() - THICKNESS / 2
 
     curvature = 0.01 * 2.0 / THICKNESS
@@ -257,7 +261,7 @@ def test_buoyancy_pushes_the_sheet_the_same_on_any_lattice(n):
         model, state, _ = lattice_scene(config)
         lattice, ls = model.lattice, state.lattice
         ls.heat[:] = 1e3  # the same heat at every vertex in the step
-        total, _ = sheet.outer_forces(lattice, ls, 0.0, config.dt)
+        total = outer_forces(lattice, ls, 0.0, config.dt).external
         weight = forces.gravity_force(ls.mass, lattice.physics.gravity)
         lift = (total - weight)[:, 2]
         return lift.sum(), (lift / ls.mass).max()

@@ -4,8 +4,9 @@ One module per suite: :mod:`~burnsim.bench.spread` (front solvers against exact 
 times, spread-only scaling, the speed-against-error plot), :mod:`~burnsim.bench.particles`
 (eq. 2, exact and binned), :mod:`~burnsim.bench.materials` (each sheet's bending length, as
 Peirce's cantilever measures it), :mod:`~burnsim.bench.stretch` (a scene on its lattice and
-at its material's whole stretch stiffness), :mod:`~burnsim.bench.integrators` (stability, cost and
-error of each scheme) and :mod:`~burnsim.bench.scenes` (every experiment's steps/s and where
+at its material's whole stretch stiffness), :mod:`~burnsim.bench.integrators` (stability,
+cost and error of each scheme), :mod:`~burnsim.bench.swing` (how each scheme keeps a
+swing's energy) and :mod:`~burnsim.bench.scenes` (every experiment's steps/s and where
 they go); :mod:`~burnsim.bench.tables` holds what they share. ``burnsim bench``
 (:mod:`burnsim.cli.bench`) runs them.
 """
@@ -31,10 +32,12 @@ from burnsim.bench.spread import (
     spread_rows,
     spread_step_time,
 )
+from burnsim.bench.swing import swing_energy_rows
 from burnsim.bench.tables import format_table, markdown_table
 
 __all__ = ["PROCESSES", "SHIPPED_SETS", "SPEED", "case_fields", "dense_rule_times",
            "format_table", "integrator_rows", "integrator_step_time", "largest_stable_dt",
            "markdown_table", "material_rows", "particle_heat_timing", "peirce_bending_length",
            "plot_speed_error", "point_source_case", "scaling_rows", "scene_rows", "skfmm_times",
-           "spread_accuracy", "spread_rows", "spread_step_time", "swing_rows"]
+           "spread_accuracy", "spread_rows", "spread_step_time", "swing_energy_rows",
+           "swing_rows"]

@@ -50,19 +50,19 @@ def largest_stable_dt(table: str, scale: float, scheme: str, substeps: int | Non
 
 def integrator_step_time(n: int, scheme: str, dt: float, scale: float,
                          steps: int = 60) -> tuple[float, int]:
-    """Mean ms per step and substeps of ``scheme`` on an ``(n+1) x (n+1) x 2`` lattice
+    """Mean ms per step and last step's substeps of ``scheme`` on an ``(n+1) x (n+1) x 2`` lattice
     (Table 1 paper set, springs ``scale`` times), hanging from its top edge."""
     from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
-    from burnsim.shell.integrators import auto_substeps
+    from burnsim.shell.solvers import make_solver
 
     mass, damping, *k = TABLE_1["fig8-paper"]
     config = lattice_config(mass=mass, damping=damping, k=k, scale=scale, n=n, dt=dt,
                             gravity=(0.0, -9.81, 0.0), pins=["top"], max_substeps=100_000)
-    _, _, dyn = lattice_scene(config)
-    substeps = auto_substeps(dyn, dt, 100_000) if scheme == "symplectic" else 1
+    solver = make_solver(lattice_scene(config)[0].lattice, scheme)
     started = time.perf_counter()
-    run_lattice(config, steps * dt, kick=0.01, scheme=scheme)
-    return 1e3 * (time.perf_counter() - started) / steps, substeps
+    run_lattice(config, steps * dt, kick=0.01, solver=solver)
+    # the substeps the timed run itself took in its last step
+    return 1e3 * (time.perf_counter() - started) / steps, solver.substeps
 
 
 #: Table 1's sets as the shipped scenes read them (mass in 10 g, Cdamping in 10 g/s,
@@ -83,6 +83,7 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
     per step of the run. Symplectic Euler needing more than ``most_substeps`` substeps a
     step is not run (too costly)."""
     from burnsim.config import stable_step_bound
+    from burnsim.config.schema import SCHEMES
     from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
     from burnsim.shell.forces import spring_strain
     from burnsim.shell.integrators import auto_substeps
@@ -99,21 +100,22 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
         # damping of its own) where that is affordable, else the implicit scheme.
         fine = config_at(name, 1.0 / reference_rate)
         fine_substeps = 4 * auto_substeps(lattice_scene(fine)[2], fine.dt, 100_000)
-        by = "symplectic" if fine_substeps * reference_rate * seconds <= 800_000 else "implicit"
-        reference, _, _, _ = run_lattice(fine, seconds, scheme=by, substeps=(
-            fine_substeps if by == "symplectic" else None))
+        affordable = fine_substeps * reference_rate * seconds <= 800_000
+        by = "symplectic" if affordable else "implicit"
+        reference, _, _, _ = run_lattice(fine, seconds, scheme=by,
+                                         substeps=fine_substeps if affordable else None)
         for rate in steps_per_second:
             config = config_at(name, 1.0 / rate)
             model, _, dyn = lattice_scene(config)
             explicit = config.integrator.model_copy(update={"scheme": "explicit"})
             bound = stable_step_bound(config.model_copy(update={"integrator": explicit}))
             substeps = auto_substeps(dyn, config.dt, 100_000)
-            for scheme in ("explicit", "symplectic", "implicit"):
+            for scheme, traits in SCHEMES.items():
                 row = {"set": name, "dt": 1.0 / rate, "scheme": scheme, "reference": by}
-                if scheme == "explicit" and config.dt > bound:
+                if traits.step_bounded and config.dt > bound:
                     rows.append({**row, "note": f"refused (stable below {bound:.2g} s)"})
                     continue
-                if scheme == "symplectic" and substeps > most_substeps:
+                if traits.substepped and substeps > most_substeps:
                     rows.append({**row, "note": f"not run ({substeps} substeps a step)"})
                     continue
                 started = time.perf_counter()

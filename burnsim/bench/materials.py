@@ -78,6 +78,7 @@ def sheet_config(name: str, pins: list[str], seconds: float, side: float | None 
     lattice of ``lattice_cells`` per side if given."""
     from burnsim.config.files import load_experiment, validate
     from burnsim.config.material import DERIVED
+    from burnsim.config.schema import SCHEMES
 
     raw = load_experiment(name).model_dump(mode="json", exclude_none=True)
     lattice = raw["lattice"]
@@ -103,7 +104,7 @@ def sheet_config(name: str, pins: list[str], seconds: float, side: float | None 
     raw["integrator"]["max_substeps"] = 100_000
     if scheme is not None:
         raw["integrator"]["scheme"] = scheme
-        if scheme != "symplectic":
+        if not SCHEMES[scheme].self_contact:
             # self-contact acts in symplectic substeps only; a held, swinging or hanging
             # sheet never meets itself
             lattice.pop("self_contact", None)
@@ -186,42 +187,64 @@ def mechanical_energy(x: np.ndarray, v: np.ndarray, dyn, gravity: np.ndarray) ->
 
 
 def _swing(name: str, scheme: str, seconds: float, substeps: int | None = None):
-    """The swing of :func:`swing_rows`: end positions (V, 3) [m], energy lost [J], ms per
+    """The swing of :func:`swing_rows`: end positions (V, 3) [m], energy lost [J] (the
+    energy the scheme keeps: its own where it has one, else the two-face lattice's), ms per
     step."""
     from burnsim.run.scenes import lattice_scene, run_lattice
+    from burnsim.shell.solvers import make_solver
 
     config = sheet_config(name, ["left"], seconds, scheme=scheme, substeps=substeps)
-    model, _, start = lattice_scene(config)
+    model, state, start = lattice_scene(config)
+    solver = make_solver(model.lattice)
     gravity = model.lattice.physics.gravity
-    x0 = model.lattice.rest
+
+    def energy(x, v, dyn, ls):
+        if hasattr(solver, "energy"):
+            return solver.energy(ls)
+        return mechanical_energy(x, v, dyn, gravity)
+
+    before = energy(model.lattice.rest, np.zeros_like(model.lattice.rest), start,
+                    state.lattice)
     started = time.perf_counter()
-    x, v, dyn, _ = run_lattice(config, seconds)
+    x, v, dyn, _ = run_lattice(config, seconds, solver=solver, state=state)
     ms = 1e3 * (time.perf_counter() - started) / config.total_steps
-    lost = (mechanical_energy(x0, np.zeros_like(x0), start, gravity)
-            - mechanical_energy(x, v, dyn, gravity))
-    return x, lost, ms
+    return x, before - energy(x, v, dyn, state.lattice), ms
 
 
-def swing_rows(names: list[str], schemes: tuple[str, ...] = ("symplectic", "implicit"),
+def first_substeps(name: str) -> int:
+    """The substeps the first step of ``name``'s swing takes with its scene's scheme."""
+    from burnsim.run.scenes import lattice_scene, run_lattice
+    from burnsim.shell.solvers import make_solver
+
+    config = sheet_config(name, ["left"], 1.0)
+    model, state, _ = lattice_scene(config)
+    solver = make_solver(model.lattice)
+    run_lattice(config, config.dt, solver=solver, state=state)
+    return solver.substeps
+
+
+def swing_rows(names: list[str],
+               schemes: tuple[str, ...] = ("symplectic", "implicit", "midsurface"),
                times: tuple[float, ...] = (0.5, 1.0), refine: int = 8) -> list[dict]:
     """Per scene and scheme: the sheet held along one edge and released flat, at the scene's
-    dt; its largest vertex distance from the reference at each of ``times`` [s], over the
-    side [1]; the energy lost by the last time, and the reference's [J]; ms per step."""
+    dt; its largest vertex distance from the reference (the scene's own scheme at ``refine``
+    times its substeps) at each of ``times`` [s], over the side [1]; the energy lost by
+    the last time, and the reference's [J]; ms per step."""
     from burnsim.config.experiment import stable_step_bound
-    from burnsim.run.scenes import lattice_scene
-    from burnsim.shell.integrators import auto_substeps
 
     rows = []
     for name in names:
         config = sheet_config(name, ["left"], times[0])
-        # never fewer than a config with fixed substeps is allowed (its bound holds for a
-        # whole burning run, down to the char's mass)
-        fine = max(refine * auto_substeps(lattice_scene(config)[2], config.dt, 100_000),
-                   math.ceil(config.dt / stable_step_bound(config)))
-        reference = {t: _swing(name, "symplectic", t, fine) for t in times}
+        by = config.integrator.scheme
+        fine = refine * first_substeps(name)
+        if config.integrator.traits.spring_substeps:
+            # never fewer than a config with fixed substeps is allowed (its bound holds for
+            # a whole burning run, down to the char's mass)
+            fine = max(fine, math.ceil(config.dt / stable_step_bound(config)))
+        reference = {t: _swing(name, by, t, fine) for t in times}
         side = config.sheet.side
         for scheme in schemes:
-            row = {"experiment": name, "scheme": scheme, "dt": config.dt,
+            row = {"experiment": name, "scheme": scheme, "dt": config.dt, "reference": by,
                    "reference_substeps": fine}
             for t in times:
                 x, lost, ms = _swing(name, scheme, t)

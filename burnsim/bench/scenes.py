@@ -8,16 +8,16 @@ import numpy as np
 from burnsim.config.files import load_experiment
 from burnsim.run.simulate import simulate
 
-#: Processes of a step, as DESIGN.md lists them, and the function that runs each.
+#: Processes of a step, as docs/design.md lists them, and the function that runs each.
 PROCESSES = {
     "spread": ("burnsim/fire/spread.py", "advance"),
     "particles": ("burnsim/run/step.py", "flames"),
-    "heat (eqs. 2, 3)": ("burnsim/run/sheet.py", "receive_heat_and_pyrolysis"),
-    "deformation": ("burnsim/run/sheet.py", "curl_rest_shape"),
-    "forces": ("burnsim/run/sheet.py", "outer_forces"),
-    "integrator": ("burnsim/run/sheet.py", "integrate"),
-    "FFD": ("burnsim/run/sheet.py", "embed_sheet"),
-    "Melek": ("burnsim/run/sheet.py", "step_melek"),
+    "heat (eqs. 2, 3)": ("burnsim/run/coupling.py", "receive_heat_and_pyrolysis"),
+    "deformation": ("burnsim/shell/step.py", "curl_rest_shape"),
+    "forces": ("burnsim/shell/step.py", "outer_forces"),
+    "integrator": ("burnsim/shell/solvers.py", "step"),
+    "FFD": ("burnsim/run/coupling.py", "embed_sheet"),
+    "Melek": ("burnsim/run/coupling.py", "step_melek"),
     "metrics": ("burnsim/run/metrics.py", "evaluate"),
     "recording": ("burnsim/recording/rerun_recorder.py", "frame"),
 }

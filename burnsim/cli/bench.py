@@ -165,16 +165,17 @@ def bench_integrators(
 ) -> None:
     """ms per step of each integrator, and the largest stable dt per Table 1 set."""
     from burnsim import bench
+    from burnsim.config.schema import SCHEMES
     from burnsim.run.scenes import TABLE_1
 
     if not 0 < scale <= 1e6:
         raise fail(f"--scale = {scale}: allowed range is (0, 1e6]")
     rows = []
     for n in (16, 32):
-        for scheme in ("explicit", "symplectic", "implicit"):
+        for scheme, traits in SCHEMES.items():
             dt = 1 / 30
-            if scheme == "explicit":
-                dt = bench.largest_stable_dt("fig8-paper", scale, "explicit", None, 1 / 30)
+            if traits.step_bounded:
+                dt = bench.largest_stable_dt("fig8-paper", scale, scheme, None, 1 / 30)
             ms, substeps = bench.integrator_step_time(n, scheme, dt, scale)
             rows.append([f"{n + 1}x{n + 1}x2", scheme, f"{dt:.3g}", str(substeps), f"{ms:.3f}"])
     typer.echo(f"ms per step, Table 1 paper set, springs x{scale:g}, hanging from its top edge")
@@ -247,7 +248,7 @@ def bench_materials(
     if not swing:
         return
     typer.echo("\nswing: held along one edge, released flat, at the scene's dt; error: largest "
-               "vertex distance from symplectic Euler at 8x its substeps, over the side")
+               "vertex distance from the scene's own scheme at 8x its substeps, over the side")
     typer.echo(bench.format_table(
         ["experiment", "scheme", "error 0.5 s [%]", "error 1 s [%]", "energy lost [mJ]",
          "reference's [mJ]", "ms/step"],
@@ -255,6 +256,41 @@ def bench_materials(
           f"{100 * r['error_1']:.3g}", f"{1e3 * r['energy_lost']:.3g}",
           f"{1e3 * r['reference_energy_lost']:.3g}", f"{r['ms_per_step']:.1f}"]
          for r in bench.swing_rows(chosen)]))
+
+
+@bench_app.command("swing", short_help="how each scheme keeps an undamped swinging sheet's "
+                   "energy")
+def bench_swing(
+    names: Annotated[list[str] | None, typer.Argument(
+        help="experiments with a lattice (default: every one)")] = None,
+    seconds: Annotated[float, typer.Option(
+        "--seconds", help="how long each sheet swings [s], range (0, 60]")] = 10.0,
+) -> None:
+    """Each scene's sheet, undamped, held along one edge and released flat: each scheme's
+    largest energy gain and loss over the swing's largest drop of potential energy, couples
+    turned over,
+    substeps and ms per step (the solver candidates' table)."""
+    from burnsim import bench
+    from burnsim.config.files import experiment_names, load_experiment
+
+    if not 0 < seconds <= 60:
+        raise fail(f"--seconds = {seconds}: allowed range is (0, 60]")
+    try:
+        flat = {n for n in names or experiment_names() if load_experiment(n).lattice is None}
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    if names and flat:
+        raise fail(f"{sorted(flat)[0]}: a flat sheet (no lattice): nothing swings")
+    chosen = [n for n in names or experiment_names() if n not in flat]
+    rows = bench.swing_energy_rows(chosen, seconds)
+    typer.echo(f"undamped, held along one edge, released flat, {seconds:g} s at the scene's dt; "
+               "energy change over the swing's largest drop of potential energy")
+    typer.echo(bench.markdown_table(
+        ["experiment", "scheme", "largest gain", "largest loss", "inverted", "substeps",
+         "ms/step"],
+        [[r["experiment"], r["scheme"]] + ([r["note"], "-", "-", "-", "-"] if "note" in r else [
+            f"{100 * r['gain']:.2f}%", f"{100 * r['loss']:.2f}%", f"{r['inverted']:.0f}",
+            str(r["substeps"]), f"{r['ms_per_step']:.1f}"]) for r in rows]))
 
 
 @bench_app.command("stretch", short_help="a scene on its lattice and with its material's "

@@ -52,6 +52,7 @@ from burnsim.config.files import (
 )
 from burnsim.errors import BurnsimError, NonFiniteStateError
 from burnsim.recording.sinks import DEFAULT_PORT, DEFAULT_URL, DEFAULT_WEB_PORT
+from burnsim.run.model import solver_problem
 
 app = typer.Typer(
     add_completion=False,
@@ -60,6 +61,14 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     help="Simulate thin sheets burning and record every run to a Rerun .rrd file.",
 )
+
+def check_solver(config: Experiment, source: str) -> None:
+    """Refuse, as a ConfigError of ``source``, a lattice its solver cannot step at the
+    config's dt (the check needs the lattice, so the config's own checks cannot make it)."""
+    problem = solver_problem(config)
+    if problem is not None:
+        raise ConfigError(source, [problem])
+
 
 @app.command("list")
 def list_experiments() -> None:
@@ -99,6 +108,7 @@ def validate_files(
         try:
             config = load_experiment(str(path))
             check_inputs(config, str(path))
+            check_solver(config, str(path))
         except ConfigError as exc:
             failed = True
             typer.echo(str(exc), err=True)
@@ -179,6 +189,7 @@ def run(
     try:
         config = load_experiment(experiment, set_ or [], seed=seed, steps=steps)
         check_inputs(config, experiment)
+        check_solver(config, experiment)
     except BurnsimError as exc:
         raise fail(str(exc)) from None
     target = None

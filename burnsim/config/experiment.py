@@ -15,6 +15,7 @@ from pydantic import Field, ValidationError, model_validator
 
 from burnsim.config import material as material_lattice
 from burnsim.config.schema import (
+    SCHEMES,
     Environment,
     Ignition,
     Integrator,
@@ -48,7 +49,7 @@ def stable_step_bound(config: Experiment) -> float:
     k_sum = 4 * (lattice.Kstructure + lattice.Kshear + lattice.Kflex) + 5 * lattice.braces
     bound = 0.9 * 2.0 / math.sqrt(2.0 * k_sum / mass)
     damping = lattice.Cdamping / vertices
-    if config.integrator.scheme == "explicit" and damping > 0:
+    if config.integrator.traits.step_bounded and damping > 0:
         bound = min(bound, 0.9 * 2.0 * mass / damping)
     return bound
 
@@ -224,29 +225,31 @@ class Experiment(Strict):
             raise ValueError("lattice.basis = bernstein: degree above 32 is not supported "
                              "(its weights underflow); use nx, ny <= 32 or trilinear")
         bound = stable_step_bound(self)
-        scheme = self.integrator.scheme
-        if scheme == "explicit" and self.dt > bound:
+        scheme, traits = self.integrator.scheme, self.integrator.traits
+        if traits.step_bounded and self.dt > bound:
             raise ValueError(
                 f"integrator.scheme = explicit is unstable at dt = {self.dt} s for these springs "
                 f"and masses (bound {bound:.3g} s); use symplectic or implicit, or a smaller dt")
         substeps = self.integrator.substeps
-        if scheme == "symplectic" and substeps is not None and substeps * bound < self.dt:
+        if traits.spring_substeps and substeps is not None and substeps * bound < self.dt:
             needed = math.ceil(self.dt / bound)
             raise ValueError(
                 f"integrator.substeps = {substeps} is too few for these springs and masses: "
                 f"symplectic Euler needs at least {needed} at dt = {self.dt:.4g} s (its stable "
                 f"step is {bound:.3g} s); leave it unset for automatic substeps")
-        if scheme == "symplectic" and substeps is None:
+        if traits.spring_substeps and substeps is None:
             needed = math.ceil(self.dt / bound)
             if needed > self.integrator.max_substeps:
                 raise ValueError(
                     f"integrator: these springs need {needed} symplectic substeps per step, "
                     f"more than integrator.max_substeps = {self.integrator.max_substeps}; "
                     "raise integrator.max_substeps, use scheme = implicit, or a smaller dt")
-        if lattice.self_contact is not None and scheme != "symplectic":
+        if lattice.self_contact is not None and not traits.self_contact:
+            holding = " or ".join(f'"{name}"' for name, held in SCHEMES.items()
+                                  if held.self_contact)
             raise ValueError(
-                f"lattice.self_contact acts in the substeps of integrator.scheme = symplectic, "
-                f"not {scheme}; use scheme = \"symplectic\", or leave self_contact unset")
+                f"lattice.self_contact acts in the substeps of integrator.scheme = {holding}, "
+                f"not {scheme}; use one of them, or leave self_contact unset")
 
     @property
     def total_steps(self) -> int:

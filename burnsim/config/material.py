@@ -1,4 +1,4 @@
-"""A sheet's material in physical units, and the lattice it gives (DESIGN.md §2).
+"""A sheet's material in physical units, and the lattice it gives (docs/design.md §1, Materials).
 
 A :class:`burnsim.config.schema.ShellMaterial` states what a lab measures of a
 sheet: its areal density ``q`` [kg/m^2], its stretch stiffness ``S`` [N/m] (the

@@ -62,7 +62,7 @@ def estimated_peak_bytes(config: Experiment) -> float:
     else:
         total += LATTICE_BYTES_PER_CELL * padded
         vertices = 2 * (lattice.nx + 1) * (lattice.ny + 1)
-        if config.integrator.scheme == "implicit":
+        if config.integrator.traits.factorises:
             total += IMPLICIT_BYTES_578 * (vertices / 578) ** IMPLICIT_GROWTH
         else:
             total += OTHER_BYTES_PER_VERTEX * vertices

@@ -13,6 +13,7 @@ it is the config's one reference: every field's unit, range and meaning spelt ou
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -291,18 +292,57 @@ class Lattice(Strict):
         return self.Kbetween if self.Kbetween is not None else self.Kstructure
 
 
+@dataclass(frozen=True)
+class SchemeTraits:
+    """What a config must hold for a time-integration scheme (its solver is
+    :mod:`burnsim.shell.solvers`'s of the same name).
+
+    Attributes:
+        step_bounded: its step itself must stay below the stiffness bound (explicit).
+        substepped: it steps in substeps.
+        spring_substeps: its substeps must each stay below the springs' stiffness bound
+            (symplectic; the midsurface scheme's follow its own bending bound, which its
+            solver checks).
+        self_contact: it holds the sheet off itself (in its substeps).
+        factorises: it keeps a sparse factorisation (memory grows faster than the lattice).
+    """
+
+    step_bounded: bool
+    substepped: bool
+    spring_substeps: bool
+    self_contact: bool
+    factorises: bool
+
+
+#: Every scheme by name: the one table the config's checks read.
+SCHEMES = {
+    "symplectic": SchemeTraits(step_bounded=False, substepped=True, spring_substeps=True,
+                               self_contact=True, factorises=False),
+    "implicit": SchemeTraits(step_bounded=False, substepped=False, spring_substeps=False,
+                             self_contact=False, factorises=True),
+    "explicit": SchemeTraits(step_bounded=True, substepped=False, spring_substeps=False,
+                             self_contact=False, factorises=False),
+    "midsurface": SchemeTraits(step_bounded=False, substepped=True, spring_substeps=False,
+                               self_contact=True, factorises=False),
+}
+
+
 class Integrator(Strict):
     """How the lattice is stepped in time (eqs. 13-15 and stable alternatives)."""
 
-    scheme: Literal["symplectic", "implicit", "explicit"] = Field(
+    scheme: Literal["symplectic", "implicit", "explicit", "midsurface"] = Field(
         "symplectic",
         description="symplectic: semi-implicit Euler, implicit damping, automatic substeps; "
                     "implicit: linearised backward Euler by CG with a cached LU "
                     "preconditioner (stable at any step, converged statics, numerically "
-                    "damped); explicit: the paper's")
+                    "damped); explicit: the paper's; midsurface: the couples' midpoints as "
+                    "a discrete shell (bending, twist and stretch forces) by velocity "
+                    "Verlet in substeps from a frequency bound that holds, the faces at "
+                    "-+ thickness / 2 along its normal")
     substeps: int | None = Field(
         None, ge=1, le=100_000,
-        description="substeps per step [1]; unset = automatic from the stiffness bound")
+        description="substeps per step [1]; unset = automatic from the lattice's highest "
+                    "frequency (a power iteration, capped by the stiffness bound)")
     max_substeps: int = Field(
         2000, ge=1, le=100_000, description="most automatic substeps per step [1]")
     step_fraction: float = Field(
@@ -314,11 +354,17 @@ class Integrator(Strict):
         1e-6, gt=0.0, lt=1.0,
         description="implicit: relative residual at which CG stops [1], range (0, 1)")
     max_iterations: int = Field(
-        200, ge=1, le=100_000, description="implicit: most CG iterations per step [1]")
+        200, ge=1, le=100_000,
+        description="implicit: most CG iterations per step [1]")
     refactor_after: int = Field(
         10, ge=1, le=100_000,
         description="implicit: rebuild the LU preconditioner when CG needed more "
                     "iterations than this [1]")
+
+    @property
+    def traits(self) -> SchemeTraits:
+        """What this scheme asks of a config (:data:`SCHEMES`)."""
+        return SCHEMES[self.scheme]
 
 
 #: The strongest mean wind a config may give [m/s]: Beaufort 12 (a hurricane) starts at

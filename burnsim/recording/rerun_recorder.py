@@ -75,10 +75,11 @@ from burnsim.recording.layout import (
 )
 from burnsim.recording.sinks import LiveSession, RecordingError, RecordingFile
 from burnsim.run.appearance import DisplayMesh, display_cells
-from burnsim.run.metrics import LIVE_SPRING
 from burnsim.run.model import Model
 from burnsim.run.recorder import Recorder, RunInfo
-from burnsim.run.state import LatticeState, State
+from burnsim.run.state import State
+from burnsim.shell.materials import LIVE_SPRING
+from burnsim.shell.state import LatticeState
 
 #: Frames of metrics buffered before they are sent as columns.
 METRIC_BATCH = 64

@@ -2,8 +2,8 @@
 
 - :mod:`~burnsim.run.model`: what a run never changes, built once from a config.
 - :mod:`~burnsim.run.state`: what it changes, step by step.
-- :mod:`~burnsim.run.step`: one step, the processes in DESIGN.md's order.
-- :mod:`~burnsim.run.sheet`: the shell's part of a step, on Model and State.
+- :mod:`~burnsim.run.step`: one step, the processes in docs/design.md's order.
+- :mod:`~burnsim.run.coupling`: where the fire and the lattice meet in a step.
 - :mod:`~burnsim.run.simulate`: the run loop, its frame schedule and its checks.
 - :mod:`~burnsim.run.metrics`: observables, pure functions of Model and State.
 - :mod:`~burnsim.run.appearance`: what the sheet looks like (display mesh, colours).

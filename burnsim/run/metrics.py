@@ -10,12 +10,13 @@ from numba import njit
 
 from burnsim.fire import cells
 from burnsim.run.model import Model
-from burnsim.run.state import LatticeState, State
+from burnsim.run.state import State
 from burnsim.shell import ffd
 from burnsim.shell.forces import spring_strain
 from burnsim.shell.geometry import sheet_normals
 from burnsim.shell.lattice import LatticeModel
-from burnsim.shell.materials import material_share
+from burnsim.shell.materials import LIVE_SPRING, material_share
+from burnsim.shell.state import LatticeState
 
 Metric = Callable[[Model, State], float]
 #: Several metrics that share one computation, by name.
@@ -51,12 +52,10 @@ def front_radius(model: Model, state: State) -> float:
 
 #: Strain above which a spring counts as overstretched [1].
 OVERSTRETCH = 0.10
-#: Springs with less material left than this are not counted in strain statistics.
-LIVE_SPRING = 0.5
 
 
 def strain_statistics(model: Model, state: State) -> dict[str, float]:
-    """All strain metrics of DESIGN.md from one strain evaluation of ``state.lattice`` [1]."""
+    """All strain metrics from one strain evaluation of ``state.lattice`` [1]."""
     return lattice_strain(model.lattice, state.lattice)
 
 

@@ -12,10 +12,12 @@ import numpy as np
 
 from burnsim.config import Experiment
 from burnsim.config.masks import load_mask
+from burnsim.config.material import brace_tilt
 from burnsim.fire import ignition, spread
 from burnsim.fire.grid import Grid
 from burnsim.fire.particles import ParticleModel
-from burnsim.shell.lattice import LatticeModel, build_lattice
+from burnsim.shell.lattice import LatticeModel, Physics, bending_stiffness, build_lattice
+from burnsim.shell.solvers import Solver, SubstepError, make_solver
 
 
 @dataclass(frozen=True)
@@ -98,7 +100,7 @@ def build_model(config: Experiment, rng: np.random.Generator) -> Model:
         sources=tuple(_sources(config, grid)),
         point_source=(points[0].x, points[0].y) if single else None,
         frame_rate=config.recording.frame_rate,
-        lattice=None if config.lattice is None else build_lattice(config, grid),
+        lattice=None if config.lattice is None else _lattice(config, grid),
         particles=_particles(config),
         gravity=np.array(config.environment.gravity, dtype=float),
         wind=np.array(config.environment.wind.velocity if config.environment.wind else
@@ -119,3 +121,70 @@ def _particles(config: Experiment) -> ParticleModel | None:
         death_temperature=spec.death_temperature, buoyancy=spec.buoyancy, drag=spec.drag,
         initial_speed=spec.initial_speed, jitter=spec.jitter, radius=spec.radius,
         bin_size=bin_size)
+
+
+def lattice_physics(config: Experiment) -> Physics:
+    """The lattice's scalar constants, read from ``config`` (which has a lattice)."""
+    spec, env, integ = config.lattice, config.environment, config.integrator
+    wind = env.wind
+    spacing = (config.sheet.side / spec.nx, config.sheet.side / spec.ny)
+    return Physics(
+        alpha=spec.alpha, beta=spec.beta, max_curvature=spec.max_curvature,
+        contact_distance=None if spec.self_contact is None else spec.self_contact * min(
+            config.sheet.side / spec.nx, config.sheet.side / spec.ny),
+        Ct=spec.Ct,
+        dmin=spec.dmin, Cp=spec.Cp,
+        damping_rate=spec.Cdamping / spec.mass, thickness=spec.thickness,
+        bending_stiffness=bending_stiffness(spec.Kstructure, spec.Kshear, spec.Kflex,
+                                            spec.thickness),
+        stretch_stiffness=2.0 * (spec.Kstructure + spec.Kshear + 4.0 * spec.Kflex
+                                 + spec.braces * brace_tilt(min(spacing), spec.thickness)),
+        shear_share=spec.Kshear / (spec.Kstructure + spec.Kshear),
+        heat_source=spec.heat_source, flame_height=spec.flame_height,
+        flame_temperature=spec.flame_temperature,
+        heat_bin=spec.heat_bin,
+        buoyancy=spec.buoyancy,
+        residual_mass=spec.residual_mass, weakening_time=spec.weakening_time,
+        stretch_limit=spec.stretch_limit, stretch_passes=spec.stretch_passes,
+        gravity=np.array(env.gravity, dtype=float),
+        ground=env.ground, wind=None if wind is None else np.array(wind.velocity, float),
+        gust_amplitude=0.0 if wind is None else wind.gust_amplitude,
+        gust_period=1.0 if wind is None else wind.gust_period,
+        drag=0.0 if wind is None else wind.drag,
+        scheme=integ.scheme, substeps=integ.substeps, max_substeps=integ.max_substeps,
+        step_fraction=integ.step_fraction,
+        tolerance=integ.tolerance,
+        max_iterations=integ.max_iterations, refactor_after=integ.refactor_after,
+        model=spec.model,
+    )
+
+
+def _lattice(config: Experiment, grid: Grid) -> LatticeModel:
+    spec = config.lattice
+    return build_lattice(grid, config.sheet.side, spec.nx, spec.ny, spec.thickness,
+                         (spec.Kstructure, spec.Kshear, spec.Kflex, spec.braces), spec.mass,
+                         tuple(config.environment.pinned_edges), spec.basis,
+                         lattice_physics(config))
+
+
+def solver_problem(config: Experiment) -> str | None:
+    """Why the solver of ``config``'s lattice cannot hold its step (its own check, which
+    needs the lattice: built alone here, before the run builds its model), or None."""
+    if config.lattice is None or config.lattice.model == "melek":
+        return None
+    grid = Grid(config.sheet.cells, config.sheet.cells, config.sheet.spacing)
+    try:
+        make_solver(_lattice(config, grid)).check(config.dt)
+    except SubstepError as exc:
+        return str(exc)
+    return None
+
+
+def lattice_solver(model: Model) -> Solver | None:
+    """The solver that steps the run's lattice, chosen once from its scheme; None for a
+    flat sheet, or where the lattice is Melek's kinematic chain alone."""
+    if model.lattice is None or model.lattice.physics.model == "melek":
+        return None
+    solver = make_solver(model.lattice)
+    solver.check(model.dt)
+    return solver

@@ -7,16 +7,9 @@ import numpy as np
 from burnsim.config import Experiment
 from burnsim.config.files import validate
 from burnsim.run.model import Model, build_model
-from burnsim.run.sheet import dynamics
 from burnsim.run.state import State, initial_state
-from burnsim.shell.implicit import ImplicitSolver
-from burnsim.shell.integrators import (
-    Dynamics,
-    auto_substeps,
-    explicit_step,
-    implicit_step,
-    symplectic_step,
-)
+from burnsim.shell.integrators import Dynamics
+from burnsim.shell.solvers import Control, Solver, dynamics, make_solver
 
 #: Table 1 of the paper without V0 and Cp: mass [kg], Cdamping, Kstructure, Kshear, Kflex.
 TABLE_1 = {
@@ -55,29 +48,28 @@ def lattice_scene(config: Experiment) -> tuple[Model, State, Dynamics]:
 
 
 def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int = 0,
-                scheme: str | None = None, substeps: int | None = None):
+                scheme: str | None = None, substeps: int | None = None,
+                solver: Solver | None = None, state: State | None = None):
     """Step the bare lattice (no fire) under gravity for ``seconds`` [s].
 
     ``kick`` displaces the free vertices by that share of the lattice spacing
     (seeded). ``scheme`` and ``substeps`` override the config's integrator (so
     the explicit scheme, or symplectic Euler with too few substeps, can be run
-    past the step the config would refuse). Returns
-    positions, velocities, dynamics and the energy (kinetic + springs) [J] at
+    past the step the config would refuse); ``solver``, when given, steps it instead
+    (a solver of the same config's lattice: its substeps are then the caller's to read), and
+    from ``state`` when given (one of the same config's: it is stepped in place).
+    Returns positions, velocities, dynamics and the energy (kinetic + springs) [J] at
     the start and after every step.
     """
-    model, state, dyn = lattice_scene(config)
+    model, built, dyn = lattice_scene(config)
+    state = state or built
     lattice, ls = model.lattice, state.lattice
+    dyn = dynamics(lattice, ls)
     x, v = ls.positions, ls.velocities
     rng = np.random.default_rng(seed)
     x += kick * 0.3 / lattice.nx * rng.standard_normal(x.shape) * (dyn.inverse_mass > 0)[:, None]
-    physics = lattice.physics
-    gravity = dyn.mass[:, None] * physics.gravity[None, :]
-    scheme = scheme or physics.scheme
-    solver = ls.solver
-    if scheme != physics.scheme:
-        solver = ImplicitSolver(physics.tolerance, physics.max_iterations,
-                                physics.refactor_after)
-    fixed = substeps or physics.substeps
+    control = Control(dyn.mass[:, None] * lattice.physics.gravity[None, :])
+    solver = solver or make_solver(lattice, scheme, substeps)
 
     def total():
         length = np.linalg.norm(x[dyn.springs[:, 1]] - x[dyn.springs[:, 0]], axis=1)
@@ -87,13 +79,6 @@ def run_lattice(config: Experiment, seconds: float, kick: float = 0.0, seed: int
     energy = [total()]
     with np.errstate(all="ignore"):
         for _ in range(int(round(seconds / config.dt))):
-            if scheme == "explicit":
-                explicit_step(x, v, gravity, dyn, config.dt)
-            elif scheme == "implicit":
-                implicit_step(solver, x, v, gravity, dyn, config.dt)
-            else:  # as in a scene: the substeps follow the lattice's frequency, step by step
-                symplectic_step(x, v, gravity, dyn, config.dt, fixed or auto_substeps(
-                    dyn, config.dt, physics.max_substeps, x, physics.step_fraction,
-                    ls.frequency_mode))
+            solver.step(ls, ls, control, None, config.dt)
             energy.append(total())
     return x, v, dyn, np.array(energy)

@@ -10,7 +10,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from burnsim.config import Experiment
-from burnsim.config.files import check_inputs, config_hash, config_json, validate
+from burnsim.config.files import (
+    ConfigError,
+    check_inputs,
+    config_hash,
+    config_json,
+    validate,
+)
 from burnsim.errors import (
     NonFiniteStateError,
     NotConvergedError,
@@ -18,10 +24,11 @@ from burnsim.errors import (
     UsageError,
 )
 from burnsim.run.metrics import evaluate, most_stretched_spring
-from burnsim.run.model import Model, build_model
+from burnsim.run.model import Model, build_model, lattice_solver, solver_problem
 from burnsim.run.recorder import NullRecorder, Recorder, RunInfo
 from burnsim.run.state import State, initial_state
 from burnsim.run.step import step
+from burnsim.shell.solvers import Solver
 from burnsim.version import __version__
 
 
@@ -33,6 +40,7 @@ class Result:
         config: the config that ran.
         model: its model.
         state: the final state.
+        solver: the lattice's solver (its last step's substeps), or None.
         times: (S + 1,) float64 [s] simulated time after each step, from t = 0.
         metrics: name -> (S + 1,) float64, every metric after each step.
         frame_steps: steps that were handed to the recorder.
@@ -43,6 +51,7 @@ class Result:
     config: Experiment
     model: Model
     state: State
+    solver: Solver | None
     times: np.ndarray
     metrics: dict[str, np.ndarray]
     frame_steps: list[int]
@@ -104,10 +113,10 @@ def run_info(config: Experiment) -> RunInfo:
                    __version__)
 
 
-def advance(model: Model, state: State) -> None:
+def advance(model: Model, state: State, solver: Solver | None) -> None:
     """One step; a solver that does not converge stops the run with its step and time."""
     try:
-        step(model, state)
+        step(model, state, solver)
     except NotConvergedError as exc:
         raise UnphysicalStateError(exc.what, state.step + 1, state.time + model.dt,
                                    exc.where) from None
@@ -138,13 +147,16 @@ def runnable(config: Experiment, steps: int | None) -> Experiment:
         config = validate({**config.model_dump(mode="json", exclude={"duration", "steps"}),
                            "steps": steps}, "simulate(steps=...)", {"steps": f"steps={steps}"})
     check_inputs(config, config.name)
+    problem = solver_problem(config)
+    if problem is not None:
+        raise ConfigError(config.name, [problem])
     return config
 
 
-def run_loop(config: Experiment, model: Model, state: State, recorder: Recorder,
-             history: History, frames: list[int],
+def run_loop(config: Experiment, model: Model, state: State, solver: Solver | None,
+             recorder: Recorder, history: History, frames: list[int],
              progress: Callable[[int, int], None] | None) -> None:
-    """Step ``state`` to the end of the run: metrics after every step (each checked
+    """Step ``state`` with ``solver`` to the end of the run: metrics after every step (each checked
     finite, the lattice's strain within ``lattice.tear_strain``), frames to ``recorder``
     at the frame rate. A blow-up is reported once, by these checks, not as numpy
     warnings."""
@@ -160,7 +172,7 @@ def run_loop(config: Experiment, model: Model, state: State, recorder: Recorder,
             progress(0, total)
         for k in range(total + 1):
             if k > 0:
-                advance(model, state)
+                advance(model, state, solver)
             values = evaluate(model, state)
             for name, value in values.items():
                 if not math.isfinite(value):
@@ -206,13 +218,14 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         rng = np.random.default_rng(config.seed)
         model = build_model(config, rng)
         state = initial_state(model, rng)
+        solver = lattice_solver(model)
         build_time = time.perf_counter() - building
         if on_built is not None:
             on_built(build_time)
         history, frames = History(model.steps + 1), []
         started = time.perf_counter()
         recorder.open(run_info(config), model)
-        run_loop(config, model, state, recorder, history, frames, progress)
+        run_loop(config, model, state, solver, recorder, history, frames, progress)
     except BaseException as exc:
         stopped = exc
         raise
@@ -220,4 +233,5 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         recorder.close(stopped)
     wall = time.perf_counter() - started
     times = np.arange(model.steps + 1) * model.dt
-    return Result(config, model, state, times, history.arrays(), frames, wall, build_time)
+    return Result(config, model, state, solver, times, history.arrays(), frames, wall,
+                  build_time)

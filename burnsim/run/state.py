@@ -1,4 +1,4 @@
-"""What a run changes, step by step."""
+"""What a run changes, step by step (the lattice's part is :mod:`burnsim.shell.state`'s)."""
 
 from __future__ import annotations
 
@@ -10,63 +10,7 @@ from burnsim.fire import spread
 from burnsim.fire.cells import Cells
 from burnsim.fire.particles import Particles
 from burnsim.run.model import Model
-from burnsim.shell.implicit import ImplicitSolver
-from burnsim.shell.lattice import LatticeModel
-
-
-def make_solver(lattice: LatticeModel, count: int) -> ImplicitSolver | None:
-    """The stateful solver of the lattice's scheme, or None for the stateless ones."""
-    physics = lattice.physics
-    if physics.scheme == "implicit":
-        return ImplicitSolver(physics.tolerance, physics.max_iterations, physics.refactor_after)
-    return None
-
-
-@dataclass
-class LatticeState:
-    """The evolving lattice (V vertices, S springs, C couples).
-
-    Attributes:
-        positions: (V, 3) float64 [m].
-        velocities: (V, 3) float64 [m/s].
-        rest_length: (S,) float64 [m] of the rest shape, curled by the fire (eqs. 4-8).
-        curvature: (C, 2) float64 [1/m] rest curvature of each couple, bending in the
-            x-z and y-z planes, accumulated from D.
-        mass: (V,) float64 [kg], falling as the material burns away.
-        spring_weight: (S,) float64 in [0, 1], stiffness share left.
-        ignited_per_area: (C,) float64 cells of each area that caught fire.
-        burnt_per_area: (C,) float64 cells of each area burnt out.
-        heat: (V,) float64 heat received in the last step, eq. (2).
-        pyrolysis: (V,) float64 pyrolysis received in the last step, eq. (3).
-        rotation: (C,) float64 [rad] the turn D of the last step, eq. (6).
-        solver: the implicit solver (its factorisation), when that
-            scheme is used.
-        frequency_mode: (V, 3) float64 [1], the lattice's highest mode as last found by
-            power iteration (symplectic substeps); zero until the first step.
-    """
-
-    positions: np.ndarray
-    velocities: np.ndarray
-    rest_length: np.ndarray
-    mass: np.ndarray
-    spring_weight: np.ndarray
-    ignited_per_area: np.ndarray
-    burnt_per_area: np.ndarray
-    heat: np.ndarray
-    pyrolysis: np.ndarray
-    rotation: np.ndarray
-    curvature: np.ndarray
-    solver: ImplicitSolver | None
-    frequency_mode: np.ndarray
-
-    @classmethod
-    def at_rest(cls, lattice: LatticeModel) -> LatticeState:
-        count, couples = len(lattice.rest), lattice.couples
-        solver = make_solver(lattice, count)
-        return cls(lattice.rest.copy(), np.zeros((count, 3)), lattice.rest_length.copy(),
-                   lattice.vertex_mass.copy(), np.ones(len(lattice.springs)),
-                   np.zeros(couples), np.zeros(couples), np.zeros(count), np.zeros(count),
-                   np.zeros(couples), np.zeros((couples, 2)), solver, np.zeros((count, 3)))
+from burnsim.shell.state import LatticeState
 
 
 @dataclass

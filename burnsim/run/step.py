@@ -1,4 +1,4 @@
-"""One simulation step: the processes of DESIGN.md §1, in order."""
+"""One simulation step: the processes of docs/design.md §1, in order."""
 
 from __future__ import annotations
 
@@ -6,9 +6,10 @@ import numpy as np
 
 from burnsim.errors import NonFiniteStateError
 from burnsim.fire import cells, ignition, particles, spread
-from burnsim.run import sheet
+from burnsim.run import coupling
 from burnsim.run.model import Model
 from burnsim.run.state import State
+from burnsim.shell.solvers import Solver
 
 
 def start_sources(model: Model, state: State, until: float) -> None:
@@ -43,7 +44,7 @@ def check_finite(model: Model, state: State) -> None:
 def flames(model: Model, state: State, dt: float) -> None:
     """Fire particles: emitted from the burning cells' top faces, moved, cooled."""
     spec, pool = model.particles, state.particles
-    centres, normals = sheet.burning_geometry(model, state)
+    centres, normals = coupling.burning_geometry(model, state)
     if model.lattice is not None:
         centres = centres + 0.5 * model.lattice.physics.thickness * normals
     particles.emit(pool, spec, centres, normals, model.grid.spacing, dt, state.rng,
@@ -52,8 +53,10 @@ def flames(model: Model, state: State, dt: float) -> None:
     particles.cool(pool, spec, dt)
 
 
-def step(model: Model, state: State) -> None:
-    """Advance ``state`` by one time step ``model.dt``."""
+def step(model: Model, state: State, solver: Solver | None = None) -> None:
+    """Advance ``state`` by one time step ``model.dt``; ``solver`` steps the lattice
+    (:func:`burnsim.run.model.lattice_solver`, built once per run; a flat sheet and
+    Melek's take none)."""
     until = (state.step + 1) * model.dt  # not accumulated: no drift over many steps
     start_sources(model, state, until)
     ignited = spread.advance(state.front, model.kernel, state.centres, state.slowness, until,
@@ -65,5 +68,5 @@ def step(model: Model, state: State) -> None:
     if model.particles is not None:
         flames(model, state, model.dt)
     if model.lattice is not None:
-        sheet.deform(model, state, ignited, burnt, model.dt)
+        coupling.deform(model, state, solver, ignited, burnt, model.dt)
         check_finite(model, state)

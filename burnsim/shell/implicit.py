@@ -39,7 +39,6 @@ curl held against gravity) is the true equilibrium of the springs.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -120,16 +119,7 @@ def assemble(blocks: np.ndarray, springs: np.ndarray, diagonal: np.ndarray,
     return (stiffness + sparse.diags(np.repeat(diagonal, 3))).tocsc()
 
 
-@dataclass
-class SolveReport:
-    """What the last implicit step did: CG iterations, relative residual, refactorised."""
-
-    iterations: int = 0
-    residual: float = 0.0
-    refactored: bool = False
-
-
-class ImplicitSolver:
+class BackwardEuler:
     """Backward Euler steps with a cached LU preconditioner (see the module docstring).
 
     The factor is of the system over the DOFs that were active (free, not held
@@ -146,7 +136,6 @@ class ImplicitSolver:
         self.position_in_factor: np.ndarray | None = None
         self.stale = True
         self.factorisations = 0
-        self.report = SolveReport()
         self.previous: np.ndarray | None = None  # the last step's dv (3V,)
 
     def _factor(self, system_of, active: np.ndarray, h: float) -> None:
@@ -160,7 +149,8 @@ class ImplicitSolver:
         self.stale = False
         self.factorisations += 1
 
-    def step(self, x: np.ndarray, v: np.ndarray, external: np.ndarray, dyn, h: float) -> None:
+    def advance(self, x: np.ndarray, v: np.ndarray, external: np.ndarray, dyn,
+                h: float) -> None:
         """One backward Euler step of ``h`` [s] in place (position constraints are the
         caller's; resting contact with ``dyn.ground`` is solved here)."""
         free = dyn.inverse_mass > 0
@@ -220,7 +210,6 @@ class ImplicitSolver:
             held = held[pull >= 0.0]
         # An old factor that no longer preconditions well is rebuilt for the next step.
         self.stale = iterations > self.refactor_after
-        self.report = SolveReport(iterations, residual, refactored)
         v += change.reshape(-1, 3)
         x += h * v
 

@@ -1,14 +1,19 @@
-"""Time integration of the lattice (eqs. 13-15 and the stable schemes of DESIGN.md).
+"""Time integration of the lattice (eqs. 13-15 and the stable schemes of docs/design.md):
+the steps on arrays that the solvers of :mod:`burnsim.shell.solvers` take.
 
 - ``explicit``: the paper's eqs. (13)-(15), ``v = v0 + a dt``,
   ``x = x0 + v dt + a dt^2 / 2``, damping explicit; stable only for
   ``dt < 2 / omega_max`` and ``dt < 2 m / c`` (kept for comparison).
 - ``symplectic``: semi-implicit Euler with implicit damping
   ``v = (v + h F / m) / (1 + h c / m)``, ``x += h v``, in substeps ``h``
-  chosen from the stiffness bound (``h < 2 / sqrt(2 sum(k) / m)`` per node).
+  chosen from the lattice's highest frequency, estimated by power iteration and raised by
+  UNDERESTIMATE (:func:`auto_substeps`); the stiffness bound ``2 / sqrt(2 sum(k) / m)``
+  caps the estimate and sizes a config's fixed substeps.
 - ``implicit``: linearised backward Euler (:mod:`burnsim.shell.implicit`), CG with
   a cached LU preconditioner; stable at any step and converged, so statics
   (droop, a held curl) are the springs' true equilibrium.
+
+:func:`constrain` applies the position constraints after any of them.
 """
 
 from __future__ import annotations
@@ -202,7 +207,7 @@ def auto_substeps(dyn: Dynamics, dt: float, most: int, x: np.ndarray | None = No
     return int(min(most, max(1, math.ceil(dt * omega / (2.0 * fraction)))))
 
 
-def _constrain(x, v, dyn, h):
+def constrain(x, v, dyn, h):
     """Position constraints after an update; velocities take up the corrections / h,
     but never gain speed from them (a constraint only takes energy out)."""
     x_before = x.copy()
@@ -223,7 +228,7 @@ def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
     acceleration = (force + damping_force(v, dyn.damping)) * dyn.inverse_mass[:, None]
     v += acceleration * dt
     x += v * dt + 0.5 * acceleration * dt**2
-    _constrain(x, v, dyn, dt)
+    constrain(x, v, dyn, dt)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
@@ -295,10 +300,4 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
                          float(dyn.contact_distance), 1.0 / dt)
     x[...] = positions.T
     v[...] = velocities.T
-    _constrain(x, v, dyn, dt)
-
-
-def implicit_step(solver, x, v, external, dyn: Dynamics, dt: float) -> None:
-    """One linearised backward Euler step (``solver``: an ImplicitSolver), in place."""
-    solver.step(x, v, external, dyn, dt)
-    _constrain(x, v, dyn, dt)
+    constrain(x, v, dyn, dt)

@@ -29,7 +29,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import sparse
 
-from burnsim.config import Experiment
 from burnsim.fire.grid import Grid
 from burnsim.shell import ffd
 from burnsim.shell.stencil import SpringStencil, spring_stencil
@@ -39,7 +38,8 @@ STRUCTURAL, SHEAR, FLEXION, BETWEEN = 0, 1, 2, 3
 
 @dataclass(frozen=True)
 class Physics:
-    """Scalar constants of the deforming sheet (units as in :class:`burnsim.config.Lattice`).
+    """Scalar constants of the deforming sheet (units as in :class:`burnsim.config.Lattice`;
+    the run reads them from a config, :func:`burnsim.run.model.lattice_physics`).
 
     Attributes:
         alpha, beta: eq. (6) coefficients [face strain per unit heat / pyrolysis].
@@ -50,6 +50,10 @@ class Physics:
         Cp: eq. (3).
         damping_rate: ``Cdamping / mass`` [1/s]; a vertex of mass m has ``c = m * rate``.
         thickness: between the layers [m].
+        bending_stiffness: the sheet's B [N m] (:func:`bending_stiffness` of the faces).
+        stretch_stiffness: the sheet's S [N/m] (the faces' and the braces' together).
+        shear_share: the share [1] of S the mid-surface's shear springs carry
+            (:mod:`burnsim.shell.midsurface`), ``Kshear / (Kstructure + Kshear)``.
         heat_source: "particles" or "flame_points"; flame_height [m],
             flame_temperature [K]: a burning cell's point source (flame_points).
         heat_bin: side of the cubes heat sources are merged in [m], None for exact sums.
@@ -72,6 +76,9 @@ class Physics:
     Cp: float
     damping_rate: float
     thickness: float
+    bending_stiffness: float
+    stretch_stiffness: float
+    shear_share: float
     heat_source: str
     flame_height: float
     flame_temperature: float
@@ -95,35 +102,6 @@ class Physics:
     max_iterations: int
     refactor_after: int
     model: str
-
-    @classmethod
-    def of(cls, config: Experiment) -> Physics:
-        spec, env, integ = config.lattice, config.environment, config.integrator
-        wind = env.wind
-        return cls(
-            alpha=spec.alpha, beta=spec.beta, max_curvature=spec.max_curvature,
-            contact_distance=None if spec.self_contact is None else spec.self_contact * min(
-                config.sheet.side / spec.nx, config.sheet.side / spec.ny),
-            Ct=spec.Ct,
-            dmin=spec.dmin, Cp=spec.Cp,
-            damping_rate=spec.Cdamping / spec.mass, thickness=spec.thickness,
-            heat_source=spec.heat_source, flame_height=spec.flame_height,
-            flame_temperature=spec.flame_temperature,
-            heat_bin=spec.heat_bin,
-            buoyancy=spec.buoyancy,
-            residual_mass=spec.residual_mass, weakening_time=spec.weakening_time,
-            stretch_limit=spec.stretch_limit, stretch_passes=spec.stretch_passes,
-            gravity=np.array(env.gravity, dtype=float),
-            ground=env.ground, wind=None if wind is None else np.array(wind.velocity, float),
-            gust_amplitude=0.0 if wind is None else wind.gust_amplitude,
-            gust_period=1.0 if wind is None else wind.gust_period,
-            drag=0.0 if wind is None else wind.drag,
-            scheme=integ.scheme, substeps=integ.substeps, max_substeps=integ.max_substeps,
-            step_fraction=integ.step_fraction,
-            tolerance=integ.tolerance,
-            max_iterations=integ.max_iterations, refactor_after=integ.refactor_after,
-            model=spec.model,
-        )
 
 
 @dataclass(frozen=True)
@@ -149,7 +127,6 @@ class LatticeModel:
         mid_edge_length: (E,) float64 [m] their lengths at rest.
         corner_edges: (E,) bool, mid-surface edges with both couples in a corner
             quarter-square of side L/4.
-        corner: (S,) bool, springs with both ends in a corner quarter-square of side L/4.
         vertex_mass: (V,) float64 [kg] at the start.
         vertex_area: (V,) float64 [m^2] of sheet each vertex stands for (per face).
         pinned: (V,) bool, held in place.
@@ -179,7 +156,6 @@ class LatticeModel:
     mid_edges: np.ndarray
     mid_edge_length: np.ndarray
     corner_edges: np.ndarray
-    corner: np.ndarray
     vertex_mass: np.ndarray
     vertex_area: np.ndarray
     pinned: np.ndarray
@@ -338,18 +314,21 @@ def _cell_shares(grid: Grid, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
     return area, weight
 
 
-def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
-    """The lattice of ``config.lattice`` over the sheet of ``grid``."""
-    spec = config.lattice
-    side = config.sheet.side
-    nx, ny = spec.nx, spec.ny
+def build_lattice(grid: Grid, side: float, nx: int, ny: int, thickness: float,
+                  spring_stiffness: tuple[float, float, float, float], mass: float,
+                  pinned_edges: tuple[str, ...], basis: str, physics: Physics) -> LatticeModel:
+    """The ``nx`` x ``ny`` lattice over the sheet of ``grid`` (``side`` [m] square): faces
+    ``thickness`` [m] apart, springs of ``spring_stiffness`` [N/m] by kind (structural,
+    shear, flexion, between the faces: a full spring's), the sheet's ``mass`` [kg], held
+    along ``pinned_edges`` ("bottom", "top", "left", "right" or "corners"), embedding the
+    sheet with the FFD ``basis``."""
     yy, xx = np.meshgrid(np.linspace(0.0, side, ny + 1), np.linspace(0.0, side, nx + 1),
                          indexing="ij")
-    half = 0.5 * spec.thickness
+    half = 0.5 * thickness
     rest = np.stack([np.stack([xx, yy, np.full_like(xx, z)], axis=-1)
                      for z in (-half, half)]).reshape(-1, 3)
     springs, kind = _spring_lists(nx, ny)
-    k_of_kind = np.array([spec.Kstructure, spec.Kshear, spec.Kflex, spec.braces])
+    k_of_kind = np.array(spring_stiffness, dtype=float)
     per_layer = (nx + 1) * (ny + 1)
     rest_delta = rest[springs[:, 1]] - rest[springs[:, 0]]
     rest_length = np.linalg.norm(rest_delta, axis=1)
@@ -363,11 +342,11 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
     area, weight = _cell_shares(grid, nx, ny)
     cells_per_area = np.bincount(area.ravel(), weights=weight.ravel(),
                                  minlength=(nx + 1) * (ny + 1))
-    couple_mass = spec.mass * cells_per_area / grid.size
+    couple_mass = mass * cells_per_area / grid.size
     vertex_mass = np.tile(0.5 * couple_mass, 2)
     vertex_area = np.tile(side * side * cells_per_area / grid.size, 2)
     pinned = np.zeros((2, ny + 1, nx + 1), bool)
-    for edge in config.environment.pinned_edges:
+    for edge in pinned_edges:
         if edge == "corners":
             pinned[:, ::ny, ::nx] = True
             continue
@@ -388,12 +367,11 @@ def build_lattice(config: Experiment, grid: Grid) -> LatticeModel:
         spring_direction2=direction2, mid_edges=mid_edges,
         mid_edge_length=np.linalg.norm(rest[mid_edges[:, 1]] - rest[mid_edges[:, 0]], axis=1),
         corner_edges=near_corner[mid_edges[:, 0]] & near_corner[mid_edges[:, 1]],
-        corner=near_corner[springs[:, 0]] & near_corner[springs[:, 1]],
         vertex_mass=vertex_mass, vertex_area=vertex_area, pinned=pinned.ravel(),
         area_of_cell=grid.pad(area, 0), area_weight=grid.pad(weight, 0.0),
         cells_per_area=cells_per_area,
-        centre_weights=(ffd.basis(spec.basis, centres, nx), ffd.basis(spec.basis, centres, ny)),
-        corner_weights=(ffd.basis(spec.basis, corners, nx), ffd.basis(spec.basis, corners, ny)),
-        basis=spec.basis,
-        physics=Physics.of(config),
+        centre_weights=(ffd.basis(basis, centres, nx), ffd.basis(basis, centres, ny)),
+        corner_weights=(ffd.basis(basis, corners, nx), ffd.basis(basis, corners, ny)),
+        basis=basis,
+        physics=physics,
     )

@@ -1,15 +1,21 @@
-"""Burnt cells take their mass and their springs with them, gradually (DESIGN.md §1).
+"""Burnt cells take their mass and their springs with them, gradually (docs/design.md §1).
 
 Each couple's area keeps count of its cells that caught fire and that burnt
 out. Its material share ``r = 1 - burnt / cells`` sets targets: vertex mass
-``m0 (residual + (1 - residual) r)`` and spring weight ``min(r_i, r_j)`` (a
-spring of burnt material fades out). Masses and weights move toward their
-targets over ``weakening_time`` (first-order lag), never in a jump.
+``m0 (residual + (1 - residual) r)`` and spring weight the least ``r`` along the spring
+(a spring of burnt material fades out, and so does one that spans a burnt couple).
+Masses and weights move toward their targets over ``weakening_time`` (first-order lag),
+never in a jump.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy import sparse
+
+#: A spring with less material left than this share [1] is burnt through: the stretch limit no
+#: longer holds it, and strain statistics leave it out.
+LIVE_SPRING = 0.5
 
 
 def count_in_areas(counts: np.ndarray, area_of_cell: np.ndarray, area_weight: np.ndarray,
@@ -40,16 +46,10 @@ def target_mass(base_mass: np.ndarray, share: np.ndarray, residual: float) -> np
     return base_mass * (residual + (1.0 - residual) * share)
 
 
-def target_weight(share: np.ndarray, springs: np.ndarray) -> np.ndarray:
-    """Spring weights (S,) in [0, 1]: the material left at its weaker end."""
-    return np.minimum(share[springs[:, 0]], share[springs[:, 1]])
-
-
-def relax_rest_lengths(rest_length: np.ndarray, length: np.ndarray, plastic: np.ndarray,
-                       rate: float, dt: float) -> None:
-    """Plastic flow: rest lengths move toward the current lengths at ``rate * plastic`` [1/s].
-
-    ``plastic`` (S,) in [0, 1] is the share of the spring's areas that caught
-    fire, so charred paper keeps its curl while fresh paper stays elastic.
-    """
-    rest_length += (length - rest_length) * (1.0 - np.exp(-rate * plastic * dt))
+def target_weight(share: np.ndarray, span: sparse.csr_matrix) -> np.ndarray:
+    """Spring weights (S,) in [0, 1]: the least material left along each spring, over the
+    couples it spans (``span``, the (S, C) weights of
+    :func:`burnsim.shell.lattice.span_weights`: a flexion spring's ends and the couple it
+    passes over, a shear spring's whole cell), from each couple's share ``share`` (C,)."""
+    along = share[span.indices]
+    return np.minimum.reduceat(along, span.indptr[:-1])

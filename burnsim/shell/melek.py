@@ -1,4 +1,4 @@
-"""The Melek-style global deformation baseline (paper §4.3, Fig. 6; DESIGN.md §2).
+"""The Melek-style global deformation baseline (paper §4.3, Fig. 6; docs/design.md §2).
 
 Melek and Keyser (2003, 2006, 2007) drive an FFD lattice from the burning
 process: as Liu et al. describe them, "the amount of deformation D of each

@@ -1,0 +1,122 @@
+"""Where the fire and the lattice meet in a step: heat and pyrolysis, the lattice's own
+step, the Melek baseline, and the sheet embedded back in the lattice (FFD).
+
+Each function does one process of docs/design.md §1 on the model and state;
+:func:`deform` calls them in the order of the data flow of docs/design.md §3. The
+lattice's own processes (curl, forces, integration) are :mod:`burnsim.shell.step`'s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from burnsim.fire import heat, particles, spread
+from burnsim.run.model import Model
+from burnsim.run.state import State
+from burnsim.shell import ffd, materials, melek
+from burnsim.shell.solvers import Solver
+from burnsim.shell.state import LatticeState
+from burnsim.shell.step import curl, lose_material, step_lattice
+
+
+def burning_geometry(model: Model, state: State,
+                     ls: LatticeState | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (K, 3) [m] and unit normals (K, 3) of the burning cells: on the sheet the
+    fire follows, or on the sheet that lattice ``ls`` embeds (a comparison's baseline)."""
+    burning = state.cells.burning
+    if ls is None or ls is state.lattice:
+        return state.centres[burning], state.normals[burning]
+    rows, cols = model.grid.from_padded_index(burning)
+    lattice = model.lattice
+    return ffd.deform_at(*lattice.centre_weights, rows, cols,
+                         ls.positions.reshape(lattice.grid_shape()))
+
+
+def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[LatticeState],
+                               dt: float) -> None:
+    """Eqs. (2) and (3): what each vertex of each lattice receives this step.
+
+    The fire particles heat the vertices (``heat_source = "particles"``), or each
+    burning cell heats as a point ``flame_height`` above its top face
+    (``"flame_points"``). Pyrolysis comes from the cell's top face (where it burns). A cell's
+    flame and pyrolysis weigh its area over that of a cell at N = 128, so the
+    heat of a scene does not depend on its resolution. Each lattice (ours, and
+    Melek's in a comparison) is heated by the burning cells on its own sheet;
+    the particles, emitted from the sheet the fire follows, heat both.
+    """
+    physics = model.lattice.physics
+    # One source per burning cell at the paper's resolution: a finer grid's cells weigh less.
+    share = model.grid.paper_cell_share()
+    for ls in lattices:
+        centres, normals = burning_geometry(model, state, ls)
+        top_face = heat.flame_points(centres, normals, 0.5 * physics.thickness)
+        faces, count = heat.bin_sources(top_face, np.full(len(top_face), share),
+                                        physics.heat_bin)
+        if physics.heat_source == "particles":
+            ls.heat = particles.heat_to_vertices(state.particles, model.particles,
+                                                 ls.positions, physics.Ct, physics.dmin, dt)
+        else:
+            flames = heat.flame_points(top_face, normals, physics.flame_height)
+            flames, temperature = heat.bin_sources(
+                flames, np.full(len(flames), share * physics.flame_temperature),
+                physics.heat_bin)
+            ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct,
+                                         physics.dmin, dt)
+        ls.pyrolysis = heat.pyrolysis_received(faces, ls.positions, physics.Cp, physics.dmin,
+                                               dt, count)
+
+
+def melek_chain(model: Model, ls: LatticeState, dt: float) -> None:
+    """The Melek baseline: the lattice rebuilt from rest by the chain of exact folds."""
+    if not curl(model.lattice, ls):
+        ls.velocities[:] = 0.0  # a kinematic sheet that nothing turns stands still
+        return
+    lattice = model.lattice
+    shape = lattice.grid_shape()
+    origin = melek.chain_origin(melek.source_point(model.sources[0], model.grid.spacing),
+                                lattice.nx, lattice.ny, model.grid.cols * model.grid.spacing)
+    folded = melek.chain_lattice(lattice.rest.reshape(shape), ls.curvature.reshape(
+        shape[1], shape[2], 2), lattice.spacing, origin, lattice.physics.ground)
+    moved = np.where(lattice.pinned[:, None], lattice.rest, folded.reshape(-1, 3))
+    ls.velocities = (moved - ls.positions) / dt
+    ls.positions = moved
+
+
+def embed_sheet(model: Model, state: State) -> None:
+    """FFD: cell centres from the lattice, then eq. (1)'s speed from their slopes."""
+    lattice = model.lattice
+    centres = ffd.deform(*lattice.centre_weights, state.lattice.positions.reshape(
+        lattice.grid_shape()))
+    model.grid.unpad(state.centres)[...] = centres
+    normals = spread.cell_normals(centres)
+    model.grid.unpad(state.normals)[...] = normals
+    grad2 = spread.slope_squared(normals, model.rest_normals)
+    speed = spread.spread_speed(model.base_speed, model.Cv, grad2)
+    model.grid.unpad(state.slowness)[...] = spread.slowness_of(speed)
+
+
+def step_melek(model: Model, ls: LatticeState, dt: float) -> None:
+    """Melek's: the chain of rigid folds, nothing else (material loss for the metrics)."""
+    melek_chain(model, ls, dt)
+    lose_material(model.lattice, ls, dt)
+
+
+def deform(model: Model, state: State, solver: Solver | None, ignited: np.ndarray,
+           burnt: np.ndarray, dt: float) -> None:
+    """The lattices' part of one step, after the fire has moved; ``solver`` steps ours
+    (None when ours is Melek's, which no solver steps)."""
+    lattice = model.lattice
+    lattices = [ls for ls in (state.lattice, state.baseline) if ls is not None]
+    for ls in lattices:
+        materials.count_in_areas(ls.ignited_per_area, lattice.area_of_cell,
+                                 lattice.area_weight, ignited)
+        materials.count_in_areas(ls.burnt_per_area, lattice.area_of_cell,
+                                 lattice.area_weight, burnt)
+    receive_heat_and_pyrolysis(model, state, lattices, dt)
+    if lattice.physics.model == "melek":
+        step_melek(model, state.lattice, dt)
+    else:
+        step_lattice(lattice, state.lattice, solver, state.time, dt)
+    if state.baseline is not None:
+        step_melek(model, state.baseline, dt)
+    embed_sheet(model, state)
