@@ -437,6 +437,32 @@ def test_a_run_that_blows_up_stops_with_where_and_when_and_keeps_its_recording(t
     assert read_summary(out).frames >= 6  # steps 0, 2, ..., 10 at 15 frames/s
 
 
+def test_a_ctrl_c_inside_a_compiled_kernel_is_an_interruption(tmp_path, monkeypatch):
+    """A SIGINT that lands while Numba loads a kernel reaches Python as a SystemError caused
+    by the KeyboardInterrupt: the run stops as interrupted (exit 130, its recording kept),
+    not with a traceback."""
+    simulate_module = importlib.import_module("burnsim.run.simulate")
+    real_step = simulate_module.step
+
+    def interrupted_in_a_kernel(model, state, solver):
+        if state.step == 6:
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as exc:
+                raise SystemError("returned a result with an exception set") from exc
+        real_step(model, state, solver)
+
+    monkeypatch.setattr(simulate_module, "step", interrupted_in_a_kernel)
+    out = tmp_path / "stopped.rrd"
+    done = CliRunner().invoke(app, ["run", "paper", "--out", str(out), "--force", "--steps", "60",
+                                    "--set", "sheet.cells=32", "--set", "lattice.nx=8",
+                                    "--set", "lattice.ny=8"])
+    assert done.exit_code == 130, done.output
+    assert "interrupted" in done.stderr and "Traceback" not in done.output
+    assert rerun_cli("rrd", "verify", str(out)).returncode == 0
+    assert read_summary(out).frames >= 3
+
+
 def test_a_flame_stands_as_tall_as_the_glowing_gas_above_it():
     """Gas rising evenly from a patch of the sheet to 6 cm stands a 6 cm flame over the
     patch and none beside it; each tongue tapers from its base radius to its tip, and goes

@@ -113,13 +113,31 @@ def run_info(config: Experiment) -> RunInfo:
                    __version__)
 
 
+def interruption(error: BaseException) -> KeyboardInterrupt | None:
+    """The Ctrl-C (or SIGTERM, a KeyboardInterrupt subclass) inside ``error``'s chain, or
+    None: a signal that lands while Numba loads a compiled kernel reaches Python as a
+    SystemError caused by the KeyboardInterrupt."""
+    seen = error
+    while seen is not None:
+        if isinstance(seen, KeyboardInterrupt):
+            return seen
+        seen = seen.__cause__ or seen.__context__
+    return None
+
+
 def advance(model: Model, state: State, solver: Solver | None) -> None:
-    """One step; a solver that does not converge stops the run with its step and time."""
+    """One step; a solver that does not converge stops the run with its step and time, and
+    an interruption is one however it arrives."""
     try:
         step(model, state, solver)
     except NotConvergedError as exc:
         raise UnphysicalStateError(exc.what, state.step + 1, state.time + model.dt,
                                    exc.where) from None
+    except SystemError as exc:
+        stopped = interruption(exc)
+        if stopped is None:
+            raise
+        raise stopped from None
 
 
 def torn_where(model: Model, state: State) -> str:
