@@ -126,18 +126,12 @@ def interruption(error: BaseException) -> KeyboardInterrupt | None:
 
 
 def advance(model: Model, state: State, solver: Solver | None) -> None:
-    """One step; a solver that does not converge stops the run with its step and time, and
-    an interruption is one however it arrives."""
+    """One step; a solver that does not converge stops the run with its step and time."""
     try:
         step(model, state, solver)
     except NotConvergedError as exc:
         raise UnphysicalStateError(exc.what, state.step + 1, state.time + model.dt,
                                    exc.where) from None
-    except SystemError as exc:
-        stopped = interruption(exc)
-        if stopped is None:
-            raise
-        raise stopped from None
 
 
 def torn_where(model: Model, state: State) -> str:
@@ -245,7 +239,9 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         recorder.open(run_info(config), model)
         run_loop(config, model, state, solver, recorder, history, frames, progress)
     except BaseException as exc:
-        stopped = exc
+        stopped = interruption(exc) or exc  # a Ctrl-C in a kernel's load, in any part
+        if stopped is not exc:
+            raise stopped from None
         raise
     finally:
         recorder.close(stopped)
