@@ -25,6 +25,21 @@ SUITES = {
 }
 
 
+def lattice_scenes(names: list[str] | None, verb: str) -> list[str]:
+    """The experiments ``names`` (default: every one with a lattice); a named flat sheet, or
+    a name that is not an experiment, is one line and exit 2 (``verb``: what it would not
+    do without a lattice)."""
+    from burnsim.config.files import experiment_names, load_experiment
+
+    try:
+        flat = {n for n in names or experiment_names() if load_experiment(n).lattice is None}
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    if names and flat:
+        raise fail(f"{sorted(flat)[0]}: a flat sheet (no lattice): nothing {verb}")
+    return [n for n in names or experiment_names() if n not in flat]
+
+
 @bench_app.callback()
 def bench_suite(
     context: typer.Context,
@@ -222,15 +237,8 @@ def bench_materials(
     along one edge, held by its four corners, hung by its top edge, and released to swing:
     its bending length against the real material's, and each integrator's swing error."""
     from burnsim import bench
-    from burnsim.config.files import experiment_names, load_experiment
 
-    try:
-        flat = {n for n in names or experiment_names() if load_experiment(n).lattice is None}
-    except BurnsimError as exc:
-        raise fail(str(exc)) from None
-    if names and flat:
-        raise fail(f"{sorted(flat)[0]}: a flat sheet (no lattice): nothing bends")
-    chosen = [n for n in names or experiment_names() if n not in flat]
+    chosen = lattice_scenes(names, "bends")
     rows = [[r["experiment"], f"{1e3 * r['areal_density']:.0f}",
              f"{r['bending_stiffness']:.3g}", f"{1e3 * r['thickness']:.2f}",
              f"{100 * r['bending_length']:.2f}",
@@ -268,21 +276,12 @@ def bench_swing(
 ) -> None:
     """Each scene's sheet, undamped, held along one edge and released flat: each scheme's
     largest energy gain and loss over the swing's largest drop of potential energy, couples
-    turned over,
-    substeps and ms per step (the solver candidates' table)."""
+    turned over, substeps and ms per step (the solver candidates' table)."""
     from burnsim import bench
-    from burnsim.config.files import experiment_names, load_experiment
 
     if not 0 < seconds <= 60:
         raise fail(f"--seconds = {seconds}: allowed range is (0, 60]")
-    try:
-        flat = {n for n in names or experiment_names() if load_experiment(n).lattice is None}
-    except BurnsimError as exc:
-        raise fail(str(exc)) from None
-    if names and flat:
-        raise fail(f"{sorted(flat)[0]}: a flat sheet (no lattice): nothing swings")
-    chosen = [n for n in names or experiment_names() if n not in flat]
-    rows = bench.swing_energy_rows(chosen, seconds)
+    rows = bench.swing_energy_rows(lattice_scenes(names, "swings"), seconds)
     typer.echo(f"undamped, held along one edge, released flat, {seconds:g} s at the scene's dt; "
                "energy change over the swing's largest drop of potential energy")
     typer.echo(bench.markdown_table(

@@ -127,13 +127,12 @@ class ExplicitSolver(Solver):
         explicit_step(x, v, external, dyn, dt)
 
 
-class SymplecticSolver(Solver):
-    """Semi-implicit Euler in substeps (:func:`burnsim.shell.integrators.symplectic_step`):
-    ``substeps`` fixed, or (None) as many as the lattice's highest frequency needs at
-    ``step_fraction`` of the stable step, at most ``max_substeps``, from a power iteration
-    carried on from step to step in :attr:`frequency_mode` (V, 3) [1]."""
+class SubsteppedSolver(Solver):
+    """A scheme that steps in substeps: ``fixed`` of them (``substeps``, else the lattice's
+    ``integrator.substeps``), or (None) as many as its frequency bound needs at
+    ``fraction`` (``step_fraction``) of the stable substep, at most ``most``
+    (``max_substeps``)."""
 
-    name = "symplectic"
     substepped = True
 
     def __init__(self, lattice: LatticeModel, substeps: int | None = None):
@@ -142,6 +141,17 @@ class SymplecticSolver(Solver):
         self.fixed = substeps if substeps is not None else physics.substeps
         self.most = physics.max_substeps
         self.fraction = physics.step_fraction
+
+
+class SymplecticSolver(SubsteppedSolver):
+    """Semi-implicit Euler in substeps (:func:`burnsim.shell.integrators.symplectic_step`),
+    as many as the lattice's highest frequency needs, from a power iteration carried on from
+    step to step in :attr:`frequency_mode` (V, 3) [1]."""
+
+    name = "symplectic"
+
+    def __init__(self, lattice: LatticeModel, substeps: int | None = None):
+        super().__init__(lattice, substeps)
         self.frequency_mode = np.zeros((len(lattice.rest), 3))
 
     def substeps_for(self, x: np.ndarray, dyn: Dynamics, dt: float) -> int:
@@ -171,7 +181,7 @@ class ImplicitSolver(Solver):
         constrain(x, v, dyn, dt)
 
 
-class MidSurfaceSolver(Solver):
+class MidSurfaceSolver(SubsteppedSolver):
     """The mid-surface's discrete shell (:mod:`burnsim.shell.midsurface`): the couples'
     midpoints carry the dynamics, the faces follow at ``-+ t n / 2``. Substeps fixed, or as
     many as the forces' frequency bound and the wind's drag need at ``step_fraction`` of
@@ -180,14 +190,10 @@ class MidSurfaceSolver(Solver):
     (:meth:`check`)."""
 
     name = "midsurface"
-    substepped = True
 
     def __init__(self, lattice: LatticeModel, substeps: int | None = None):
-        super().__init__(lattice)
+        super().__init__(lattice, substeps)
         physics = lattice.physics
-        self.fixed = substeps if substeps is not None else physics.substeps
-        self.most = physics.max_substeps
-        self.fraction = physics.step_fraction
         self.mid = build_midsurface(lattice, physics.bending_stiffness,
                                     physics.stretch_stiffness, physics.shear_share)
         self.held = lattice.pinned.reshape(2, lattice.couples).any(axis=0)
