@@ -12,9 +12,12 @@ cells that never burns, so ``c +- 2 * offset`` needs no bounds check).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
+from burnsim.fire import heap
 
 #: ``method`` codes of :func:`march`.
 EIKONAL, GRAPH = 0, 1
@@ -24,9 +27,9 @@ COMPRESSED = 1.0 - 1e-9
 
 
 # A Numba function that takes an array counts references to it on every call (atomic
-# operations that cost more than the update itself), so :func:`march` reads the grid's
-# arrays itself and the update's helpers take numbers; only the heap's helpers take
-# arrays (its own three).
+# operations that cost more than the update itself), so the helpers that read the grid's
+# arrays are inlined into :func:`march` (``inline="always"``: no call at all), and the
+# update's own arithmetic takes numbers.
 
 
 @njit(cache=True, error_model="numpy")
@@ -128,100 +131,142 @@ def factor_points(centres, factors):
     return points
 
 
-@njit(cache=True, error_model="numpy")
-def _sift_up(keys, cells, slot, i):
-    """Move entry ``i`` of the heap towards the root until its parent is not later."""
-    key, cell = keys[i], cells[i]
-    while i > 0:
-        parent = (i - 1) // 2
-        if keys[parent] <= key:
-            break
-        keys[i], cells[i] = keys[parent], cells[parent]
-        slot[cells[i]] = i
-        i = parent
-    keys[i], cells[i] = key, cell
-    slot[cell] = i
+class FrontArrays(NamedTuple):
+    """The front's padded flat arrays (P,) that :func:`march` updates in place."""
+
+    arrival: np.ndarray  #: float64 [s], each cell's arrival time (inf: not yet)
+    ignited: np.ndarray  #: bool, caught fire
+    fixed: np.ndarray  #: bool, a start cell whose time its source set
+    in_band: np.ndarray  #: bool, unburnt next to the fire: its time is tentative
+    slot: np.ndarray  #: int64, each cell's place in the heap, -1 outside it
+    origin: np.ndarray  #: int64, the factor (source) a cell's time is factored by, -1 none
+
+
+class Stencil(NamedTuple):
+    """What a step's march reads and never changes: the neighbours and the rule."""
+
+    open_cells: np.ndarray  #: (P,) bool, cells that can burn (not the padding)
+    offsets: np.ndarray  #: (K,) int64 flat offsets of the neighbours a cell spreads to
+    updates: np.ndarray  #: (U,) int64 offsets of the cells whose time a new ignition moves
+    rest_steps: np.ndarray  #: (K,) float64, each neighbour's distance in rest spacings
+    method: int  #: EIKONAL or GRAPH
+    order: int  #: eikonal upwind order, 1 or 2
+    stride: int  #: flat offset of one row
+    rest_spacing: float  #: [m], the cells' spacing at rest (0: edges taken as they are)
+    burn: float  #: [s], how long a cell burns: no time later than a neighbour's burn-out
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _graph_time(c, s, ignited, arrival, centres, slowness, offsets, rest_steps, rest_spacing,
+                burn, since):
+    """The paper's rule at cell ``c`` [s]: ``min_n T_n + |x_c - x_n| (s_c + s_n) / 2``
+    over its ignited neighbours (edges at least their rest length), inf for none."""
+    time = math.inf
+    for k in range(offsets.size):
+        n = c + offsets[k]
+        if not ignited[n]:
+            continue
+        ex = centres[c, 0] - centres[n, 0]
+        ey = centres[c, 1] - centres[n, 1]
+        ez = centres[c, 2] - centres[n, 2]
+        length = max(math.sqrt(ex * ex + ey * ey + ez * ez), rest_spacing * rest_steps[k])
+        reached = max(arrival[n] + length * 0.5 * (s + slowness[n]), since)
+        if reached <= arrival[n] + burn:
+            time = min(time, reached)
+    return time
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _factored_by(c, ignited, arrival, origin, centres, stride, rest_spacing):
+    """The factor cell ``c`` takes from its earliest ignited edge neighbour (set in
+    ``origin``), and the upwind neighbour along each axis (-1 for none): ``(o,
+    near)``, ``o`` -1 where the cell is not factored (no source, or an edge compressed
+    below rest, which the straight-line ``T0`` does not know)."""
+    o, earliest = -1, math.inf
+    for offset in (-1, 1, -stride, stride):
+        n = c + offset
+        if ignited[n] and arrival[n] < earliest:
+            o, earliest = origin[n], arrival[n]
+    origin[c] = o
+    factored = o >= 0
+    near = (-1, -1)
+    for axis, offset in enumerate((1, stride)):
+        n, t1 = -1, math.inf
+        if ignited[c - offset]:
+            n, t1 = c - offset, arrival[c - offset]
+        if ignited[c + offset] and arrival[c + offset] < t1:
+            n = c + offset
+        near = (n, near[1]) if axis == 0 else (near[0], n)
+        if n >= 0 and factored and rest_spacing > 0.0:
+            ex = centres[c, 0] - centres[n, 0]
+            ey = centres[c, 1] - centres[n, 1]
+            ez = centres[c, 2] - centres[n, 2]
+            if ex * ex + ey * ey + ez * ez < (COMPRESSED * rest_spacing) ** 2:
+                factored = False
+    return (o if factored else -1), near
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _eikonal_time(c, s, ignited, arrival, origin, centres, points, factor_start,
+                  factor_slowness, stride, order, rest_spacing, burn, since):
+    """The eikonal update at cell ``c`` [s] from the upwind neighbour along each axis,
+    factored by the source of its earliest ignited edge neighbour (see
+    :mod:`burnsim.fire.spread`), inf for none."""
+    o, near = _factored_by(c, ignited, arrival, origin, centres, stride, rest_spacing)
+    factored = o >= 0
+    xc = (centres[c, 0], centres[c, 1], centres[c, 2])
+    a = b = (0.0, 0.0, 0.0)
+    s0 = t0 = t0c = 0.0
+    gradient = (0.0, 0.0, 0.0)
+    if factored:
+        a = (points[o, 0, 0], points[o, 0, 1], points[o, 0, 2])
+        b = (points[o, 1, 0], points[o, 1, 1], points[o, 1, 2])
+        s0, t0 = factor_slowness[o], factor_start[o]
+        t0c, gradient = _factor(xc, a, b, s0, t0)
+    au = bu = av = bv = 1.0
+    tu = tv = math.inf
+    eu = ev = (0.0, 0.0, 0.0)
+    for axis in range(2):  # its data, with the next cell beyond for order 2
+        n = near[axis]
+        if n < 0:
+            continue
+        t1, n2 = arrival[n], 2 * n - c
+        t2 = math.inf
+        if order == 2 and ignited[n2] and arrival[n2] <= t1:
+            t2 = arrival[n2]
+        data = _difference(xc, (centres[n, 0], centres[n, 1], centres[n, 2]), t1,
+                           (centres[n2, 0], centres[n2, 1], centres[n2, 2]), t2,
+                           rest_spacing, factored, a, b, s0, t0, gradient)
+        if axis == 0:
+            au, bu, eu = data
+            tu = t1
+        else:
+            av, bv, ev = data
+            tv = t1
+    return _solve(s, t0c, tu < math.inf, au, bu, tu, eu, tv < math.inf, av, bv, tv, ev, burn,
+                  since)
 
 
 @njit(cache=True, error_model="numpy")
-def _sift_down(keys, cells, slot, size, i):
-    """Move entry ``i`` of the heap away from the root until no child is earlier."""
-    key, cell = keys[i], cells[i]
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and keys[child + 1] < keys[child]:
-            child += 1
-        if keys[child] >= key:
-            break
-        keys[i], cells[i] = keys[child], cells[child]
-        slot[cells[i]] = i
-        i = child
-    keys[i], cells[i] = key, cell
-    slot[cell] = i
-
-
-@njit(cache=True, error_model="numpy")
-def _set_key(keys, cells, slot, size, cell, key):
-    """Insert ``cell`` with ``key``, or move it to its new ``key``; returns the size.
-    The caller makes room (``size < keys.size``)."""
-    i = slot[cell]
-    if i < 0:
-        keys[size], cells[size] = key, cell
-        _sift_up(keys, cells, slot, size)
-        return size + 1
-    old = keys[i]
-    keys[i] = key
-    if key < old:
-        _sift_up(keys, cells, slot, i)
-    else:
-        _sift_down(keys, cells, slot, size, i)
-    return size
-
-
-@njit(cache=True, error_model="numpy")
-def _pop(keys, cells, slot, size):
-    """Remove the earliest entry; returns ``(cell, size)``."""
-    cell = cells[0]
-    slot[cell] = -1
-    size -= 1
-    if size > 0:
-        keys[0], cells[0] = keys[size], cells[size]
-        _sift_down(keys, cells, slot, size, 0)
-    return cell, size
-
-
-@njit(cache=True, error_model="numpy")
-def _grown(values, count):
-    """``values`` with twice the room, its first ``count`` entries kept."""
-    grown = np.empty(2 * values.size, values.dtype)
-    grown[:count] = values[:count]
-    return grown
-
-
-@njit(cache=True, error_model="numpy")
-def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres, slowness,
-          open_cells, offsets, updates, rest_steps, method, order, stride, rest_spacing, burn,
-          since, until):
+def march(front, factors, band, centres, slowness, stencil, since, until):
     """Move the front to ``until`` [s]; returns ``(newly ignited, band)`` index arrays.
 
     First every band cell that is not a fixed start cell gets its time afresh from
-    its ignited neighbours on the current geometry; then the band cell with the
-    earliest time is ignited, while that time is at most ``until``, and the band
-    cells at ``updates`` offsets from it get their times anew, the unburnt
-    ones among its ``offsets`` neighbours joining the band. The band is a binary
-    heap by time whose entries move when a time changes (``slot`` (P,) int64,
-    each cell's place in it, -1 outside it, as it is found and as it is left).
-    ``arrival``, ``ignited``, ``in_band`` and ``origin`` are updated in place.
-
-    A cell's candidate time (see :mod:`burnsim.fire.spread`): the paper's rule
-    ``min_n T_n + |x_c - x_n| (s_c + s_n) / 2`` over its ignited neighbours, or
-    the eikonal update from the upwind neighbour along each axis, factored by the
-    source (``origin``) of its earliest ignited edge neighbour.
+    its ignited neighbours on the current geometry (``centres`` (P, 3) [m],
+    ``slowness`` (P,) [s/m]); then the band cell with the earliest time is ignited,
+    while that time is at most ``until``, and the band cells at ``stencil.updates``
+    offsets from it get their times anew, the unburnt ones among its
+    ``stencil.offsets`` neighbours joining the band. The band is a binary heap by time
+    whose entries move when a time changes (:mod:`burnsim.fire.heap`). ``front``
+    (:class:`FrontArrays`) is updated in place; ``factors`` are the sources' factors
+    (:class:`burnsim.fire.spread.Front`). A cell's candidate time is the paper's rule
+    (:func:`_graph_time`) or the eikonal update (:func:`_eikonal_time`).
     """
-    factor_slowness, factor_start = factors[3], factors[2]
+    # Unpacked once: an array read out of a tuple is counted (referenced) at each read.
+    arrival, ignited, fixed, in_band, slot, origin = front
+    open_cells, offsets, updates, rest_steps, method, order, stride, rest_spacing, burn = stencil
     points = factor_points(centres, factors)
+    factor_start, factor_slowness = factors[2], factors[3]
     capacity = max(64, 2 * band.size)
     keys = np.empty(capacity, np.float64)
     cells = np.empty(capacity, np.int64)
@@ -236,7 +281,7 @@ def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres
             pending[waiting] = c
             waiting += 1
         elif arrival[c] < math.inf:
-            size = _set_key(keys, cells, slot, size, c, arrival[c])
+            size = heap.set_key(keys, cells, slot, size, c, arrival[c])
     while True:
         for i in range(waiting):  # new times for the cells that a change can move
             c = pending[i]
@@ -245,89 +290,25 @@ def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres
             if not math.isfinite(s):
                 pass
             elif method != EIKONAL:
-                for k in range(offsets.size):
-                    n = c + offsets[k]
-                    if not ignited[n]:
-                        continue
-                    ex = centres[c, 0] - centres[n, 0]
-                    ey = centres[c, 1] - centres[n, 1]
-                    ez = centres[c, 2] - centres[n, 2]
-                    length = max(math.sqrt(ex * ex + ey * ey + ez * ez),
-                                 rest_spacing * rest_steps[k])
-                    reached = max(arrival[n] + length * 0.5 * (s + slowness[n]), since)
-                    if reached <= arrival[n] + burn:
-                        time = min(time, reached)
+                time = _graph_time(c, s, ignited, arrival, centres, slowness, offsets,
+                                   rest_steps, rest_spacing, burn, since)
             else:
-                o, earliest = -1, math.inf
-                for offset in (-1, 1, -stride, stride):
-                    n = c + offset
-                    if ignited[n] and arrival[n] < earliest:
-                        o, earliest = origin[n], arrival[n]
-                origin[c] = o
-                factored = o >= 0
-                xc = (centres[c, 0], centres[c, 1], centres[c, 2])
-                a = b = (0.0, 0.0, 0.0)
-                s0 = t0 = t0c = 0.0
-                gradient = (0.0, 0.0, 0.0)
-                if factored:
-                    a = (points[o, 0, 0], points[o, 0, 1], points[o, 0, 2])
-                    b = (points[o, 1, 0], points[o, 1, 1], points[o, 1, 2])
-                    s0, t0 = factor_slowness[o], factor_start[o]
-                    t0c, gradient = _factor(xc, a, b, s0, t0)
-                # The upwind (earlier ignited) neighbour along each axis, -1 for none.
-                near = (-1, -1)
-                for axis, offset in enumerate((1, stride)):
-                    n, t1 = -1, math.inf
-                    if ignited[c - offset]:
-                        n, t1 = c - offset, arrival[c - offset]
-                    if ignited[c + offset] and arrival[c + offset] < t1:
-                        n = c + offset
-                    near = (n, near[1]) if axis == 0 else (near[0], n)
-                    # Where the sheet is compressed below rest the edges are taken at rest
-                    # length, which the straight-line T0 does not know: unfactored there.
-                    if n >= 0 and factored and rest_spacing > 0.0:
-                        ex = centres[c, 0] - centres[n, 0]
-                        ey = centres[c, 1] - centres[n, 1]
-                        ez = centres[c, 2] - centres[n, 2]
-                        if ex * ex + ey * ey + ez * ez < (COMPRESSED * rest_spacing) ** 2:
-                            factored = False
-                if not factored:
-                    t0c, gradient = 0.0, (0.0, 0.0, 0.0)
-                au = bu = av = bv = 1.0
-                tu = tv = math.inf
-                eu = ev = (0.0, 0.0, 0.0)
-                for axis in range(2):  # its data, with the next cell beyond for order 2
-                    n = near[axis]
-                    if n < 0:
-                        continue
-                    t1, n2 = arrival[n], 2 * n - c
-                    t2 = math.inf
-                    if order == 2 and ignited[n2] and arrival[n2] <= t1:
-                        t2 = arrival[n2]
-                    data = _difference(xc, (centres[n, 0], centres[n, 1], centres[n, 2]), t1,
-                                       (centres[n2, 0], centres[n2, 1], centres[n2, 2]), t2,
-                                       rest_spacing, factored, a, b, s0, t0, gradient)
-                    if axis == 0:
-                        au, bu, eu = data
-                        tu = t1
-                    else:
-                        av, bv, ev = data
-                        tv = t1
-                time = _solve(s, t0c, tu < math.inf, au, bu, tu, eu, tv < math.inf, av, bv,
-                              tv, ev, burn, since)
+                time = _eikonal_time(c, s, ignited, arrival, origin, centres, points,
+                                     factor_start, factor_slowness, stride, order,
+                                     rest_spacing, burn, since)
             if time != arrival[c] or (slot[c] < 0 and time < math.inf):
                 arrival[c] = time
                 if size == keys.size:
-                    keys, cells = _grown(keys, size), _grown(cells, size)
-                size = _set_key(keys, cells, slot, size, c, time)
+                    keys, cells = heap.grown(keys, size), heap.grown(cells, size)
+                size = heap.set_key(keys, cells, slot, size, c, time)
         waiting = 0
         if size == 0 or keys[0] > until:
             break
-        c, size = _pop(keys, cells, slot, size)
+        c, size = heap.pop(keys, cells, slot, size)
         ignited[c] = True
         in_band[c] = False
         if ignitions == newly.size:
-            newly = _grown(newly, ignitions)
+            newly = heap.grown(newly, ignitions)
         newly[ignitions] = c
         ignitions += 1
         for k in range(offsets.size):
@@ -335,7 +316,7 @@ def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres
             if open_cells[n] and not ignited[n] and not in_band[n]:
                 in_band[n] = True
                 if count == members.size:
-                    members = _grown(members, count)
+                    members = heap.grown(members, count)
                 members[count] = n
                 count += 1
         for k in range(updates.size):
@@ -345,6 +326,12 @@ def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres
                 waiting += 1
     for i in range(size):
         slot[cells[i]] = -1
+    return newly[:ignitions].copy(), _still_in_band(members, count, in_band)
+
+
+@njit(cache=True, error_model="numpy")
+def _still_in_band(members, count, in_band):
+    """The first ``count`` of ``members`` still in the band, in their order."""
     remaining = np.empty(count, np.int64)
     kept = 0
     for i in range(count):
@@ -352,4 +339,4 @@ def march(arrival, ignited, fixed, in_band, slot, origin, factors, band, centres
         if in_band[c]:
             remaining[kept] = c
             kept += 1
-    return newly[:ignitions].copy(), remaining[:kept].copy()
+    return remaining[:kept].copy()

@@ -260,6 +260,13 @@ class SpreadKernel:
     burn_duration: float = np.inf
     rest_spacing: float = 0.0
 
+    def stencil(self) -> marching.Stencil:
+        """The constants :func:`burnsim.fire.marching.march` reads."""
+        return marching.Stencil(
+            self.open_cells, self.offsets, self.updates, self.rest_steps,
+            marching.EIKONAL if self.method == "eikonal" else marching.GRAPH, self.order,
+            self.stride, self.rest_spacing, self.burn_duration)
+
     @classmethod
     def build(cls, grid: Grid, method: str = "eikonal", order: int = 2,
               burn_duration: float = np.inf, rest_spacing: float = 0.0) -> SpreadKernel:
@@ -292,13 +299,11 @@ def advance(front: Front, kernel: SpreadKernel, centres: np.ndarray, slowness: n
     arrival time, and their neighbours' times updated from the ignited cells.
     ``centres`` (P, 3) [m] and ``slowness`` (P,) [s/m] are padded flat arrays.
     """
-    method = marching.EIKONAL if kernel.method == "eikonal" else marching.GRAPH
     newly, front.band = marching.march(
-        front.arrival, front.ignited, front.fixed, front.in_band, front.slot, front.origin,
-        front.factors, front.band, np.ascontiguousarray(centres, dtype=np.float64),
-        slowness, kernel.open_cells, kernel.offsets, kernel.updates, kernel.rest_steps,
-        method, kernel.order, kernel.stride, kernel.rest_spacing, kernel.burn_duration,
-        float(since), float(until))
+        marching.FrontArrays(front.arrival, front.ignited, front.fixed, front.in_band,
+                             front.slot, front.origin),
+        front.factors, front.band, np.ascontiguousarray(centres, dtype=np.float64), slowness,
+        kernel.stencil(), float(since), float(until))
     return newly
 
 
