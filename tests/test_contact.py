@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from burnsim.config.files import validate
-from burnsim.run.scenes import lattice_config, lattice_scene
+from burnsim.run.cases import lattice_config, lattice_scene
 from burnsim.shell import contact, deformation
 from burnsim.shell.geometry import crossings, mesh_edges, mid_triangles
 from burnsim.shell.solvers import Control, make_solver

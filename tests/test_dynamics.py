@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from burnsim.config import stable_step_bound
-from burnsim.run.scenes import TABLE_1, lattice_config, lattice_scene, run_lattice
+from burnsim.run.cases import TABLE_1, lattice_config, lattice_scene, run_lattice
 from burnsim.shell.forces import spring_forces, spring_strain
 from burnsim.shell.integrators import auto_substeps, symplectic_step
 

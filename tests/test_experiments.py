@@ -26,7 +26,7 @@ def test_experiment_runs_finite(name, small_config):
 
 
 @pytest.mark.parametrize("name", experiment_names())
-def test_every_lattice_scene_runs_the_whole_model(name):
+def test_every_lattice_scene_configures_the_whole_model(name):
     """Flames as particles heat the lattice (eq. 2), pyrolysis turns its couples (eq. 3,
     beta > 0), the hot sheet rises (eq. 11) and gravity pulls at 9.81 m/s^2."""
     config = load_experiment(name)

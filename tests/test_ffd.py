@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from burnsim.run.scenes import lattice_config, lattice_scene
+from burnsim.run.cases import lattice_config, lattice_scene
 from burnsim.shell import ffd
 
 

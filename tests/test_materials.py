@@ -16,7 +16,7 @@ from burnsim.bench.materials import (
 )
 from burnsim.bench.stretch import full_stretch_config, stretch_rows
 from burnsim.config.files import ConfigError, load_experiment, validate
-from burnsim.config.material import lattice_values
+from burnsim.config.shell_material import lattice_values
 from burnsim.shell.lattice import bending_stiffness
 
 #: The scenes whose lattice is derived from a material in physical units.
@@ -30,7 +30,7 @@ def test_the_lattice_has_the_material_s_stiffness_and_weight(name):
     lattice, material = config.lattice, config.lattice.material
     assert bending_stiffness(lattice.Kstructure, lattice.Kshear, lattice.Kflex,
                              lattice.thickness) == pytest.approx(material.bending_stiffness)
-    # every spring stretched by a uniform strain: the faces' and the braces' between them
+    # every spring stretched by a uniform strain: the faces' and the between springs' between them
     # (a sheet's border has half the springs of its inside: the lattice comes within 2.5%,
     # and closer on a finer one, below); paper's lattice stretches softer than its material
     stretch = lattice.stretch_stiffness or material.stretch_stiffness
@@ -50,7 +50,7 @@ def test_a_finer_lattice_or_a_smaller_sheet_is_the_same_material():
                                         "ignition.points.0.y=0.05",
                                         "integrator.max_substeps=100000"])
     for other in (finer, smaller):
-        # the braces between the faces tilt by t / h, so a finer lattice's carry a little
+        # the between springs tilt by t / h, so a finer lattice's carry a little
         # less of the stretch, its faces a little more: 2e-4 here
         assert other.lattice.thickness == pytest.approx(base.lattice.thickness, rel=1e-3)
         assert other.lattice.Kstructure == pytest.approx(base.lattice.Kstructure, rel=1e-3)
@@ -69,7 +69,8 @@ def test_paper_s_lattice_stands_in_for_its_stiffer_material_with_the_same_bendin
     lattice, material = paper.lattice, paper.lattice.material
     assert lattice.stretch_stiffness < material.stretch_stiffness / 100
     full = full_stretch_config(paper)
-    # the braces carry the material's whole stretch; the faces, so the bending, are the same
+    # the between springs carry the material's whole stretch; the faces, so the bending, are as
+    # shipped
     assert lattice_stretch_stiffness(full) == pytest.approx(material.stretch_stiffness,
                                                             rel=0.025)
     for field in ("thickness", "Kstructure", "Kshear", "Kflex", "mass", "Cdamping"):
@@ -93,7 +94,7 @@ def test_a_lattice_stiffer_than_its_material_or_without_one_is_refused():
 
 def test_paper_s_softer_lattice_burns_alike_but_curls_lower_than_its_material():
     """The controlled case for paper's softer lattice: 7 s of the burn (coarser cells) as
-    shipped (600 N/m) and with the braces carrying the material's 1.8e5 N/m. The fire is
+    shipped (600 N/m) and with the between springs carrying the material's 1.8e5 N/m. The fire is
     the same; the mid-surface shell curls higher at the material's stretch, where the soft
     sheet stretches into a bowl instead: the stand-in is not neutral, which the scene's
     file says."""
@@ -108,7 +109,7 @@ def test_paper_s_softer_lattice_burns_alike_but_curls_lower_than_its_material():
     assert full["strain"] < shipped["strain"]
 
 
-def test_braces_that_would_carry_all_of_the_stretch_are_refused():
+def test_between_springs_that_would_carry_all_of_the_stretch_are_refused():
     with pytest.raises(ConfigError) as refused:
         load_experiment("silk", ["lattice.Kbetween=61"])  # silk's S / 2 is 60 N/m
     assert "lattice.Kbetween = 61 N/m" in str(refused.value)

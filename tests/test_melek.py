@@ -9,7 +9,7 @@ from burnsim.cli import app
 from burnsim.config.files import load_experiment
 from burnsim.recording.reader import open_store, read_entities, read_metrics
 from burnsim.recording.rerun_recorder import RerunRecorder
-from burnsim.run.scenes import lattice_config, lattice_scene
+from burnsim.run.cases import lattice_config, lattice_scene
 from burnsim.shell import melek
 
 
@@ -94,7 +94,7 @@ def test_corners_overstretch_under_melek_and_nothing_explodes(compared):
 
 def test_both_models_see_the_same_fire(compared):
     ours, baseline = compared.state.lattice, compared.state.baseline
-    np.testing.assert_array_equal(ours.ignited_per_area, baseline.ignited_per_area)
+    np.testing.assert_array_equal(ours.couple_ignited_cells, baseline.couple_ignited_cells)
     assert not np.allclose(ours.positions, baseline.positions)
 
 

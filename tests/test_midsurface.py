@@ -9,9 +9,9 @@ import pytest
 
 from burnsim.bench.materials import sheet_config
 from burnsim.config.files import validate
+from burnsim.run.cases import lattice_config, lattice_scene
 from burnsim.run.metrics import evaluate
 from burnsim.run.model import build_model, lattice_solver
-from burnsim.run.scenes import lattice_config, lattice_scene
 from burnsim.run.state import initial_state
 from burnsim.run.step import step
 from burnsim.shell.lattice import bending_stiffness

@@ -4,7 +4,7 @@ strip, which must not depend on dt or the lattice size, and must stay when the h
 import numpy as np
 import pytest
 
-from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
+from burnsim.run.cases import lattice_config, lattice_scene, run_lattice
 from burnsim.shell import deformation, forces
 from burnsim.shell.lattice import bending_stiffness
 from burnsim.shell.solvers import make_solver
@@ -200,10 +200,10 @@ def test_inverted_couples_counts_faces_that_swapped_sides_and_nothing_else():
     assert inverted_couples(model, state) == 1
     # ... unless that couple's material has burnt away (ash has no faces to swap)
     couple = 4 * (model.lattice.nx + 1) + 4
-    state.lattice.burnt_per_area[couple] = model.lattice.cells_per_area[couple]
+    state.lattice.couple_burnt_cells[couple] = model.lattice.couple_cells[couple]
     assert inverted_couples(model, state) == 0
     # and a pinned couple is the clamp's, not counted
-    state.lattice.burnt_per_area[couple] = 0.0
+    state.lattice.couple_burnt_cells[couple] = 0.0
     pinned = lattice_scene(lattice_config(n=8, pins=["left"]))[0]
     assert inverted_couples(pinned, state) == 1
     layers[0, 4, 0], layers[1, 4, 0] = layers[1, 4, 0].copy(), layers[0, 4, 0].copy()
@@ -220,7 +220,7 @@ def test_a_couple_on_the_rim_of_a_burnt_hole_is_inverted_by_its_faces_not_by_the
     model, state, _ = lattice_scene(lattice_config(n=8))
     lattice, ls = model.lattice, state.lattice
     ash = 4 * (lattice.nx + 1) + 5  # couple (i=5, j=4); its neighbour (i=4, j=4) is the rim
-    ls.burnt_per_area[ash] = lattice.cells_per_area[ash]
+    ls.couple_burnt_cells[ash] = lattice.couple_cells[ash]
     layers = ls.positions.reshape(lattice.grid_shape()).copy()
     layers[:, 4, 5, 0] -= 3 * lattice.spacing[0]  # the ash lies beyond the rim's other side
     ls.positions = layers.reshape(-1, 3)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from burnsim.config.schema import SCHEMES
-from burnsim.run.scenes import lattice_config, lattice_scene
+from burnsim.run.cases import lattice_config, lattice_scene
 from burnsim.shell.forces import spring_forces, wind_force
 from burnsim.shell.implicit import apply_stiffness, spring_blocks
 from burnsim.shell.solvers import Control, make_solver

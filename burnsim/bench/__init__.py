@@ -6,7 +6,7 @@ times, spread-only scaling, the speed-against-error plot), :mod:`~burnsim.bench.
 Peirce's cantilever measures it), :mod:`~burnsim.bench.stretch` (a scene on its lattice and
 at its material's whole stretch stiffness), :mod:`~burnsim.bench.integrators` (stability,
 cost and error of each scheme), :mod:`~burnsim.bench.swing` (how each scheme keeps a
-swing's energy) and :mod:`~burnsim.bench.scenes` (every experiment's steps/s and where
+swing's energy) and :mod:`~burnsim.bench.scene_speed` (every experiment's steps/s and where
 they go); :mod:`~burnsim.bench.tables` holds what they share. ``burnsim bench``
 (:mod:`burnsim.cli.bench`) runs them.
 """
@@ -19,7 +19,7 @@ from burnsim.bench.integrators import (
 )
 from burnsim.bench.materials import material_rows, peirce_bending_length, swing_rows
 from burnsim.bench.particles import particle_heat_timing
-from burnsim.bench.scenes import PROCESSES, scene_rows
+from burnsim.bench.scene_speed import PROCESSES, scene_rows
 from burnsim.bench.spread import (
     SPEED,
     case_fields,

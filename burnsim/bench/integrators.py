@@ -7,14 +7,14 @@ import time
 
 import numpy as np
 
-from burnsim.run.scenes import TABLE_1
+from burnsim.run.cases import TABLE_1
 
 
 def stable(config, scheme: str, seconds: float = 2.0, substeps: int | None = None) -> bool:
     """Whether ``scheme`` (with ``substeps``, else the config's) keeps a kicked lattice
     finite, with strain under 0.5 and its energy not above the start, for ``seconds``
     [s] at the config's dt."""
-    from burnsim.run.scenes import lattice_scene, run_lattice
+    from burnsim.run.cases import lattice_scene, run_lattice
     from burnsim.shell.forces import spring_strain
 
     model, _, _ = lattice_scene(config)
@@ -29,7 +29,7 @@ def largest_stable_dt(table: str, scale: float, scheme: str, substeps: int | Non
                       top: float = 1.0) -> float:
     """Largest step [s] in [1e-6, top] at which ``scheme`` stays :func:`stable`
     (bisection in log dt); ``top`` itself when it is stable there."""
-    from burnsim.run.scenes import lattice_config
+    from burnsim.run.cases import lattice_config
 
     mass, damping, *k = TABLE_1[table]
 
@@ -52,7 +52,7 @@ def integrator_step_time(n: int, scheme: str, dt: float, scale: float,
                          steps: int = 60) -> tuple[float, int]:
     """Mean ms per step and last step's substeps of ``scheme`` on an ``(n+1) x (n+1) x 2`` lattice
     (Table 1 paper set, springs ``scale`` times), hanging from its top edge."""
-    from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
+    from burnsim.run.cases import lattice_config, lattice_scene, run_lattice
     from burnsim.shell.solvers import make_solver
 
     mass, damping, *k = TABLE_1["fig8-paper"]
@@ -84,7 +84,7 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
     step is not run (too costly)."""
     from burnsim.config import stable_step_bound
     from burnsim.config.schema import SCHEMES
-    from burnsim.run.scenes import lattice_config, lattice_scene, run_lattice
+    from burnsim.run.cases import lattice_config, lattice_scene, run_lattice
     from burnsim.shell.forces import spring_strain
     from burnsim.shell.integrators import auto_substeps
 

@@ -57,7 +57,7 @@ def lattice_stretch_stiffness(config) -> float:
     """The stretch stiffness [N/m] the lattice of ``config`` (an Experiment) has, measured:
     its rest shape stretched by a uniform strain ``eps`` along x stores the spring energy
     ``W``, and ``S = 2 W / (A eps^2)`` over the sheet's area ``A`` (every spring: the faces'
-    and the braces between them)."""
+    and the between springs)."""
     from burnsim.run.model import build_model
 
     lattice = build_model(config, np.random.default_rng(0)).lattice
@@ -77,8 +77,8 @@ def sheet_config(name: str, pins: list[str], seconds: float, side: float | None 
     (its material stays; the lattice follows it), stepped by ``scheme`` if given, on a
     lattice of ``lattice_cells`` per side if given."""
     from burnsim.config.files import load_experiment, validate
-    from burnsim.config.material import DERIVED
     from burnsim.config.schema import SCHEMES
+    from burnsim.config.shell_material import DERIVED
 
     raw = load_experiment(name).model_dump(mode="json", exclude_none=True)
     lattice = raw["lattice"]
@@ -190,7 +190,7 @@ def _swing(name: str, scheme: str, seconds: float, substeps: int | None = None):
     """The swing of :func:`swing_rows`: end positions (V, 3) [m], energy lost [J] (the
     energy the scheme keeps: its own where it has one, else the two-face lattice's), ms per
     step."""
-    from burnsim.run.scenes import lattice_scene, run_lattice
+    from burnsim.run.cases import lattice_scene, run_lattice
     from burnsim.shell.solvers import make_solver
 
     config = sheet_config(name, ["left"], seconds, scheme=scheme, substeps=substeps)
@@ -213,7 +213,7 @@ def _swing(name: str, scheme: str, seconds: float, substeps: int | None = None):
 
 def first_substeps(name: str) -> int:
     """The substeps the first step of ``name``'s swing takes with its scene's scheme."""
-    from burnsim.run.scenes import lattice_scene, run_lattice
+    from burnsim.run.cases import lattice_scene, run_lattice
     from burnsim.shell.solvers import make_solver
 
     config = sheet_config(name, ["left"], 1.0)

@@ -1,24 +1,24 @@
 """A scene on its lattice and on one with its material's full stretch stiffness.
 
 Where a material stretches less than the lattice's steps afford, the scene's lattice is
-built softer in-plane (``lattice.stretch_stiffness``, :mod:`burnsim.config.material`). This
+built softer in-plane (``lattice.stretch_stiffness``, :mod:`burnsim.config.shell_material`). This
 suite shows what that changes: it runs the scene as shipped, and again on a lattice with the
 same faces (the same springs and thickness, so the same bending and the same curl from a
-face's shrinkage) whose braces between the faces carry the rest of the material's ``S``:
+face's shrinkage) whose between springs carry the rest of the material's ``S``:
 
     Kbetween = (S / 2 - (Kstructure + Kshear + 4 Kflex)) / c,   c = h^2 / (h^2 + t^2)
 
-(the stretch of :mod:`burnsim.config.material`'s lattice solved for the braces). Both
+(the stretch of :mod:`burnsim.config.shell_material`'s lattice solved for the between springs). Both
 lattices have the material's bending stiffness; the second also its stretch stiffness
 (:func:`burnsim.bench.materials.lattice_stretch_stiffness` measures both). Symplectic
-Euler's substeps follow the stiffer braces' frequency, so the second run is the costlier.
+Euler's substeps follow the stiffer between springs' frequency, so the second run is the costlier.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-#: The most substeps a step of the full-stretch run may take (its braces are some 500
+#: The most substeps a step of the full-stretch run may take (its between springs are some 500
 #: times as stiff as a shipped paper's, so its substeps some 20 times as many).
 MOST_SUBSTEPS = 100_000
 
@@ -26,9 +26,9 @@ MOST_SUBSTEPS = 100_000
 def full_stretch_config(config):
     """``config`` (an Experiment with a ``[lattice.material]``) on a lattice with its
     material's whole stretch stiffness: the lattice fields given (the faces' springs,
-    thickness, mass and damping as ``config`` derives them), the braces stiffer."""
+    thickness, mass and damping as ``config`` derives them), the between springs stiffer."""
     from burnsim.config.files import validate
-    from burnsim.config.material import brace_tilt
+    from burnsim.config.shell_material import between_tilt
 
     lattice = config.lattice
     if lattice is None or lattice.material is None:
@@ -38,7 +38,7 @@ def full_stretch_config(config):
     fields.pop("material")
     fields.pop("stretch_stiffness", None)
     # the finer of the two spacings, as the config derives the lattice
-    tilt = brace_tilt(config.sheet.side / max(lattice.nx, lattice.ny), lattice.thickness)
+    tilt = between_tilt(config.sheet.side / max(lattice.nx, lattice.ny), lattice.thickness)
     faces = lattice.Kstructure + lattice.Kshear + 4.0 * lattice.Kflex
     fields["Kbetween"] = (0.5 * lattice.material.stretch_stiffness - faces) / tilt
     raw["integrator"]["max_substeps"] = MOST_SUBSTEPS
@@ -47,7 +47,7 @@ def full_stretch_config(config):
 
 def stretch_rows(config, at: float) -> list[dict]:
     """``config`` run as given and on :func:`full_stretch_config`'s lattice, no recording:
-    per run its lattice's stretch stiffness [N/m] (measured), the braces' stiffness [N/m],
+    per run its lattice's stretch stiffness [N/m] (measured), the between springs' stiffness [N/m],
     the lift at ``at`` [s] and its largest [m], the burnt share at the end [1], the most
     couples turned over, the largest sheet strain [1] and steps/s; a run that went
     non-finite has ``failed``, saying where and when, instead."""
@@ -58,7 +58,7 @@ def stretch_rows(config, at: float) -> list[dict]:
     rows = []
     for label, run in (("shipped", config), ("material's S", full_stretch_config(config))):
         row = {"lattice": label, "stretch_stiffness": lattice_stretch_stiffness(run),
-               "Kbetween": run.lattice.braces}
+               "Kbetween": run.lattice.between_stiffness}
         try:
             result = simulate(run)
         except NonFiniteStateError as exc:

@@ -181,7 +181,7 @@ def bench_integrators(
     """ms per step of each integrator, and the largest stable dt per Table 1 set."""
     from burnsim import bench
     from burnsim.config.schema import SCHEMES
-    from burnsim.run.scenes import TABLE_1
+    from burnsim.run.cases import TABLE_1
 
     if not 0 < scale <= 1e6:
         raise fail(f"--scale = {scale}: allowed range is (0, 1e6]")
@@ -303,7 +303,7 @@ def bench_stretch(
     set_: Annotated[list[str] | None, typer.Option(
         "--set", metavar="dotted.path=value", help="override a field (repeatable)")] = None,
 ) -> None:
-    """The scene as shipped, and again with the braces between its faces carrying the
+    """The scene as shipped, and again with the between springs carrying the
     material's whole stretch stiffness (the same faces: the same bending and curl): what the
     softer lattice changes, and what the material's own stretch would cost."""
     from burnsim import bench

@@ -67,7 +67,7 @@ def sweep(
     table (results.csv: overrides, seed, wall time, steps/s, final metrics, recording) and
     one overlay recording of every run's metrics (sweep.rrd)."""
     rerun_logs(verbose)
-    from burnsim.sweep import earlier_sweep, execute, plan, write_table
+    from burnsim.sweep_runner import earlier_sweep, execute, plan, write_table
 
     if workers is not None and workers < 1:
         raise fail(f"--workers {workers}: must be at least 1")

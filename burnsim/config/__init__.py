@@ -5,9 +5,12 @@
 - :mod:`~burnsim.config.experiment`: the whole config, :class:`Experiment`, and its checks
   across sections (stability, sizes).
 - :mod:`~burnsim.config.files`: finding, reading, overriding and writing experiment files.
+- :mod:`~burnsim.config.shell_material`: a lattice's springs, thickness and mass derived from
+  its material in physical units.
+- :mod:`~burnsim.config.masks`: ignition mask images.
 - :mod:`~burnsim.config.resources`: what a run needs of the machine (its peak memory).
 
-Only the edges (the CLI, the loader, sweeps) and the model's builders see these models.
+The edges and the run's model builder read these models; the fire and the shell never do.
 """
 
 from burnsim.config.experiment import Experiment, stable_step_bound

@@ -13,7 +13,7 @@ from typing import Any
 
 from pydantic import Field, ValidationError, model_validator
 
-from burnsim.config import material as material_lattice
+from burnsim.config import shell_material
 from burnsim.config.schema import (
     SCHEMES,
     Environment,
@@ -28,7 +28,8 @@ from burnsim.config.schema import (
     Strict,
 )
 
-#: Most cells the front may cross in one step before the in-step relaxation gets costly.
+#: Most cells the front may cross in one step: a step marches the front over the sheet's shape
+#: and slopes at its start, which a front that crosses more runs past.
 MAX_CELLS_PER_STEP = 8.0
 #: Most steps a run may take, given as ``steps`` or as ``duration / dt``: the run loop's
 #: per-step bookkeeping (the metric history, the frame schedule) grows with it.
@@ -46,7 +47,8 @@ def stable_step_bound(config: Experiment) -> float:
     lattice = config.lattice
     vertices = 2 * (lattice.nx + 1) * (lattice.ny + 1)
     mass = lattice.mass / vertices * lattice.residual_mass * 0.25
-    k_sum = 4 * (lattice.Kstructure + lattice.Kshear + lattice.Kflex) + 5 * lattice.braces
+    k_sum = (4 * (lattice.Kstructure + lattice.Kshear + lattice.Kflex)
+             + 5 * lattice.between_stiffness)
     bound = 0.9 * 2.0 / math.sqrt(2.0 * k_sum / mass)
     damping = lattice.Cdamping / vertices
     if config.integrator.traits.step_bounded and damping > 0:
@@ -111,7 +113,8 @@ class Experiment(Strict):
             return data  # the field errors are reported where they are
         if not _positive_number(side):
             return data  # so is a bad side
-        # the braces' tilt on the finer of the two spacings (every scene's lattice is square)
+        # the between springs' tilt on the finer of the two spacings (every scene's lattice is
+        # square)
         counts = {axis: lattice.get(axis, Lattice.model_fields[axis].default)
                   for axis in ("nx", "ny")}
         for axis, n in counts.items():  # the springs derive from the spacing: checked first
@@ -128,14 +131,14 @@ class Experiment(Strict):
                 f"lattice.stretch_stiffness = {stretch:g} N/m is stiffer than the material: "
                 f"give at most lattice.material.stretch_stiffness = "
                 f"{material.stretch_stiffness:g} N/m, or leave it unset (the material's)")
-        derived = material_lattice.lattice_values(material.model_dump(), side, side / count,
+        derived = shell_material.lattice_values(material.model_dump(), side, side / count,
                                                   between, stretch)
-        wrong = material_lattice.conflicts(lattice, derived)
+        wrong = shell_material.conflicts(lattice, derived)
         if wrong:
             raise ValueError(
                 f"{', '.join(wrong)}: lattice.material gives "
                 + ", ".join(f"{name} = {derived[name]:.6g}" for name in
-                            material_lattice.DERIVED)
+                            shell_material.DERIVED)
                 + "; leave these out, or leave out the material")
         return {**data, "lattice": {**lattice, **derived}}
 

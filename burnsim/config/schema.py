@@ -1,7 +1,8 @@
 """The sections of an experiment config: strict pydantic models with physical bounds.
 
-Only the CLI and the experiment loader see these models; the simulation itself
-works on the plain arrays that :mod:`burnsim.run.model` builds from them. The whole
+The edges (the CLI, the experiment loader, sweeps, benchmarks) and the run's model
+builder read these models; the fire and the shell work on the plain values and arrays
+that :mod:`burnsim.run.model` builds from them. The whole
 config, which holds these sections, is :class:`burnsim.config.experiment.Experiment`.
 
 Every field states its unit and range in its description, and the range is
@@ -152,7 +153,7 @@ Vector3 = tuple[float, float, float]
 
 class ShellMaterial(Strict):
     """The sheet's material in physical units; the lattice's mass, springs, face
-    separation and damping follow from it (:mod:`burnsim.config.material`), so the
+    separation and damping follow from it (:mod:`burnsim.config.shell_material`), so the
     sheet bends, stretches and weighs the same at any lattice size."""
 
     areal_density: float = Field(
@@ -287,7 +288,7 @@ class Lattice(Strict):
         description="time over which springs of burnt material fade out [s], range (0, 1000]")
 
     @property
-    def braces(self) -> float:
+    def between_stiffness(self) -> float:
         """The springs between the faces [N/m]: ``Kbetween``, or ``Kstructure`` where unset."""
         return self.Kbetween if self.Kbetween is not None else self.Kstructure
 

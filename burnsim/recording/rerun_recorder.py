@@ -78,7 +78,7 @@ from burnsim.run.appearance import DisplayMesh, display_cells
 from burnsim.run.model import Model
 from burnsim.run.recorder import Recorder, RunInfo
 from burnsim.run.state import State
-from burnsim.shell.materials import LIVE_SPRING
+from burnsim.shell.burnout import LIVE_SPRING
 from burnsim.shell.state import LatticeState
 
 #: Frames of metrics buffered before they are sent as columns.

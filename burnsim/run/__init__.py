@@ -7,7 +7,7 @@
 - :mod:`~burnsim.run.simulate`: the run loop, its frame schedule and its checks.
 - :mod:`~burnsim.run.metrics`: observables, pure functions of Model and State.
 - :mod:`~burnsim.run.appearance`: what the sheet looks like (display mesh, colours).
-- :mod:`~burnsim.run.scenes`: Table 1 and controlled lattice cases for tests and benchmarks.
+- :mod:`~burnsim.run.cases`: Table 1 and controlled lattice cases for tests and benchmarks.
 - :mod:`~burnsim.run.recorder`: the protocol a recorder implements (the run never knows where
   its output goes).
 """

@@ -13,7 +13,7 @@ import numpy as np
 from burnsim.fire import heat, particles, spread
 from burnsim.run.model import Model
 from burnsim.run.state import State
-from burnsim.shell import ffd, materials, melek
+from burnsim.shell import burnout, ffd, melek
 from burnsim.shell.solvers import Solver
 from burnsim.shell.state import LatticeState
 from burnsim.shell.step import curl, lose_material, step_lattice
@@ -108,10 +108,10 @@ def deform(model: Model, state: State, solver: Solver | None, ignited: np.ndarra
     lattice = model.lattice
     lattices = [ls for ls in (state.lattice, state.baseline) if ls is not None]
     for ls in lattices:
-        materials.count_in_areas(ls.ignited_per_area, lattice.area_of_cell,
-                                 lattice.area_weight, ignited)
-        materials.count_in_areas(ls.burnt_per_area, lattice.area_of_cell,
-                                 lattice.area_weight, burnt)
+        burnout.count_in_couples(ls.couple_ignited_cells, lattice.cell_couples,
+                                 lattice.cell_couple_weights, ignited)
+        burnout.count_in_couples(ls.couple_burnt_cells, lattice.cell_couples,
+                                 lattice.cell_couple_weights, burnt)
     receive_heat_and_pyrolysis(model, state, lattices, dt)
     if lattice.physics.model == "melek":
         step_melek(model, state.lattice, dt)

@@ -12,10 +12,10 @@ from burnsim.fire import cells
 from burnsim.run.model import Model
 from burnsim.run.state import State
 from burnsim.shell import ffd
+from burnsim.shell.burnout import LIVE_SPRING, material_share
 from burnsim.shell.forces import spring_strain
 from burnsim.shell.geometry import sheet_normals
 from burnsim.shell.lattice import LatticeModel
-from burnsim.shell.materials import LIVE_SPRING, material_share
 from burnsim.shell.state import LatticeState
 
 Metric = Callable[[Model, State], float]
@@ -131,7 +131,7 @@ def sheet_strain(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, n
     mid = 0.5 * (layers[0] + layers[1])
     edges = lattice.mid_edges
     length = np.linalg.norm(mid[edges[:, 1]] - mid[edges[:, 0]], axis=1)
-    share = material_share(ls.burnt_per_area, lattice.cells_per_area)[:lattice.couples]
+    share = material_share(ls.couple_burnt_cells, lattice.couple_cells)[:lattice.couples]
     live = np.minimum(share[edges[:, 0]], share[edges[:, 1]]) >= LIVE_SPRING
     return (length - lattice.mid_edge_length) / lattice.mid_edge_length, live
 
@@ -235,7 +235,7 @@ def inverted_couples(model: Model, state: State) -> float:
     bottom, top = ls.positions.reshape(lattice.grid_shape())
     mid = 0.5 * (bottom + top)
     free = ~lattice.pinned.reshape(lattice.grid_shape()[:3]).all(axis=0)
-    share = material_share(ls.burnt_per_area, lattice.cells_per_area)[:lattice.couples]
+    share = material_share(ls.couple_burnt_cells, lattice.couple_cells)[:lattice.couples]
     live = share.reshape(free.shape) >= LIVE_SPRING
     normal, defined = sheet_normals(mid, live)
     counted = free & live & defined

@@ -12,7 +12,7 @@ import numpy as np
 
 from burnsim.config import Experiment
 from burnsim.config.masks import load_mask
-from burnsim.config.material import brace_tilt
+from burnsim.config.shell_material import between_tilt
 from burnsim.fire import ignition, spread
 from burnsim.fire.grid import Grid
 from burnsim.fire.particles import ParticleModel
@@ -138,7 +138,8 @@ def lattice_physics(config: Experiment) -> Physics:
         bending_stiffness=bending_stiffness(spec.Kstructure, spec.Kshear, spec.Kflex,
                                             spec.thickness),
         stretch_stiffness=2.0 * (spec.Kstructure + spec.Kshear + 4.0 * spec.Kflex
-                                 + spec.braces * brace_tilt(min(spacing), spec.thickness)),
+                                 + spec.between_stiffness
+                                 * between_tilt(min(spacing), spec.thickness)),
         shear_share=spec.Kshear / (spec.Kstructure + spec.Kshear),
         heat_source=spec.heat_source, flame_height=spec.flame_height,
         flame_temperature=spec.flame_temperature,
@@ -162,7 +163,8 @@ def lattice_physics(config: Experiment) -> Physics:
 def _lattice(config: Experiment, grid: Grid) -> LatticeModel:
     spec = config.lattice
     return build_lattice(grid, config.sheet.side, spec.nx, spec.ny, spec.thickness,
-                         (spec.Kstructure, spec.Kshear, spec.Kflex, spec.braces), spec.mass,
+                         (spec.Kstructure, spec.Kshear, spec.Kflex, spec.between_stiffness),
+                         spec.mass,
                          tuple(config.environment.pinned_edges), spec.basis,
                          lattice_physics(config))
 

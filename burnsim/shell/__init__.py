@@ -15,7 +15,7 @@
 - :mod:`~burnsim.shell.stencil`: the springs grouped by index offset for the compiled substeps.
 - :mod:`~burnsim.shell.contact`: self-contact between the couples.
 - :mod:`~burnsim.shell.geometry`: normals and the mid-surface.
-- :mod:`~burnsim.shell.materials`: the burnt areas' mass and springs.
+- :mod:`~burnsim.shell.burnout`: what burning takes from each couple: its mass and springs.
 - :mod:`~burnsim.shell.melek`: the Melek-style baseline, a kinematic chain of rigid folds.
 
 Functions of arrays and plain constants (no config models). The shell embeds the fire's

@@ -62,7 +62,7 @@ def turn_angle(strain_difference: np.ndarray, along_y: np.ndarray, spacing: tupl
 def axis_along_y(burnt_share: np.ndarray) -> np.ndarray:
     """True where the rotation line is parallel to Y: ``(ny + 1, nx + 1)`` bool.
 
-    ``burnt_share`` (ny + 1, nx + 1) is the ignited share of each couple's area;
+    ``burnt_share`` (ny + 1, nx + 1) is the ignited share of each couple's cells;
     the front runs along Y where it changes faster along X.
     """
     if min(burnt_share.shape) < 2:

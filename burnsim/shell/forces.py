@@ -15,7 +15,8 @@ from numba import njit
 @njit(cache=True, error_model="numpy", fastmath=True)
 def add_spring_forces(x, springs, rest_length, stiffness, force):
     """Add the Hooke springs' forces ``k (l - l0) e`` (S springs) to ``force`` (V, 3) [N] in
-    place: a compiled loop, also called from the integrators' compiled substeps."""
+    place: a compiled loop (the compiled substeps run the same springs grouped by offset,
+    :mod:`burnsim.shell.stencil`)."""
     for s in range(springs.shape[0]):
         a, b = springs[s, 0], springs[s, 1]
         dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]

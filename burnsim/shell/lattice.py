@@ -19,7 +19,7 @@ over the springs per unit area gives
 
 (:func:`bending_stiffness`); the springs between the faces keep the couples
 normal to the mid-surface and add nothing to it to first order (they do carry
-stretch: :mod:`burnsim.config.material` counts their share).
+stretch: :mod:`burnsim.config.shell_material` counts their share).
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ class Physics:
         damping_rate: ``Cdamping / mass`` [1/s]; a vertex of mass m has ``c = m * rate``.
         thickness: between the layers [m].
         bending_stiffness: the sheet's B [N m] (:func:`bending_stiffness` of the faces).
-        stretch_stiffness: the sheet's S [N/m] (the faces' and the braces' together).
+        stretch_stiffness: the sheet's S [N/m] (the faces' and the between springs' together).
         shear_share: the share [1] of S the mid-surface's shear springs carry
             (:mod:`burnsim.shell.midsurface`), ``Kshear / (Kstructure + Kshear)``.
         heat_source: "particles" or "flame_points"; flame_height [m],
@@ -130,10 +130,10 @@ class LatticeModel:
         vertex_mass: (V,) float64 [kg] at the start.
         vertex_area: (V,) float64 [m^2] of sheet each vertex stands for (per face).
         pinned: (V,) bool, held in place.
-        area_of_cell: (P, 4) int64, the four couples around each padded cell.
-        area_weight: (P, 4) float64, bilinear shares of the cell for those couples
+        cell_couples: (P, 4) int64, the four couples around each padded cell.
+        cell_couple_weights: (P, 4) float64, bilinear shares of the cell for those couples
             (0 on the border).
-        cells_per_area: (C,) float64 cells (weighted) of each couple, C = (nx + 1)(ny + 1).
+        couple_cells: (C,) float64 cells (weighted) of each couple, C = (nx + 1)(ny + 1).
         centre_weights: (x, y) basis matrices ``(N, n + 1)`` at the cell centres.
         corner_weights: (x, y) basis matrices ``(N + 1, n + 1)`` at the cell corners.
         basis: FFD basis name.
@@ -159,9 +159,9 @@ class LatticeModel:
     vertex_mass: np.ndarray
     vertex_area: np.ndarray
     pinned: np.ndarray
-    area_of_cell: np.ndarray
-    area_weight: np.ndarray
-    cells_per_area: np.ndarray
+    cell_couples: np.ndarray
+    cell_couple_weights: np.ndarray
+    couple_cells: np.ndarray
     centre_weights: tuple[np.ndarray, np.ndarray]
     corner_weights: tuple[np.ndarray, np.ndarray]
     basis: str
@@ -204,7 +204,7 @@ def _spring_lists(nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
 
     In each layer structural, shear and flexion (two apart); between the layers
     the couple itself and, crossed, each bottom vertex to the top vertices of
-    its four neighbours (an X-brace between neighbouring couples).
+    its four neighbours (crossed between neighbouring couples).
     """
     per_layer = (nx + 1) * (ny + 1)
     grid = np.arange(per_layer).reshape(ny + 1, nx + 1)
@@ -307,11 +307,11 @@ def _cell_shares(grid: Grid, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
     row, wy = axis(ny, grid.rows)
     stride = nx + 1
     base = row[:, None] * stride + col[None, :]
-    area = np.stack([base, base + 1, base + stride, base + stride + 1], axis=-1)
+    couples = np.stack([base, base + 1, base + stride, base + stride + 1], axis=-1)
     wx2, wy2 = wx[None, :], wy[:, None]
     weight = np.stack([(1 - wy2) * (1 - wx2), (1 - wy2) * wx2, wy2 * (1 - wx2), wy2 * wx2],
                       axis=-1)
-    return area, weight
+    return couples, weight
 
 
 def build_lattice(grid: Grid, side: float, nx: int, ny: int, thickness: float,
@@ -339,12 +339,12 @@ def build_lattice(grid: Grid, side: float, nx: int, ny: int, thickness: float,
     mid_edges = np.concatenate([_pairs(grid_index, 1, 0), _pairs(grid_index, 0, 1)])
     # Each cell's material is shared by the four couples around it with bilinear
     # weights, so every couple has some (even with a lattice as fine as the cells).
-    area, weight = _cell_shares(grid, nx, ny)
-    cells_per_area = np.bincount(area.ravel(), weights=weight.ravel(),
-                                 minlength=(nx + 1) * (ny + 1))
-    couple_mass = mass * cells_per_area / grid.size
+    cell_couples, cell_couple_weights = _cell_shares(grid, nx, ny)
+    couple_cells = np.bincount(cell_couples.ravel(), weights=cell_couple_weights.ravel(),
+                               minlength=(nx + 1) * (ny + 1))
+    couple_mass = mass * couple_cells / grid.size
     vertex_mass = np.tile(0.5 * couple_mass, 2)
-    vertex_area = np.tile(side * side * cells_per_area / grid.size, 2)
+    vertex_area = np.tile(side * side * couple_cells / grid.size, 2)
     pinned = np.zeros((2, ny + 1, nx + 1), bool)
     for edge in pinned_edges:
         if edge == "corners":
@@ -368,8 +368,9 @@ def build_lattice(grid: Grid, side: float, nx: int, ny: int, thickness: float,
         mid_edge_length=np.linalg.norm(rest[mid_edges[:, 1]] - rest[mid_edges[:, 0]], axis=1),
         corner_edges=near_corner[mid_edges[:, 0]] & near_corner[mid_edges[:, 1]],
         vertex_mass=vertex_mass, vertex_area=vertex_area, pinned=pinned.ravel(),
-        area_of_cell=grid.pad(area, 0), area_weight=grid.pad(weight, 0.0),
-        cells_per_area=cells_per_area,
+        cell_couples=grid.pad(cell_couples, 0),
+        cell_couple_weights=grid.pad(cell_couple_weights, 0.0),
+        couple_cells=couple_cells,
         centre_weights=(ffd.basis(basis, centres, nx), ffd.basis(basis, centres, ny)),
         corner_weights=(ffd.basis(basis, corners, nx), ffd.basis(basis, corners, ny)),
         basis=basis,

@@ -1,7 +1,7 @@
 """The lattice's dynamics on its mid-surface: a discrete shell stepped in small steps.
 
 The two faces of the lattice are ``t`` apart, with ``t`` (a millimetre or less) far below
-the spacing (two centimetres): springs that short, and braces that barely tilt, hold the
+the spacing (two centimetres): springs that short, and between springs that barely tilt, hold the
 couples normal to the sheet only weakly, and stepping both faces costs the stiffness of
 the stiffest spring. Here the couples' midpoints ``X`` (C, 3) [m] carry the dynamics, and
 the faces follow as ``X -+ t n / 2`` (``n`` the mid-surface's unit normal), so the FFD,

@@ -18,6 +18,7 @@ from typing import ClassVar
 import numpy as np
 
 from burnsim.errors import BurnsimError
+from burnsim.shell.burnout import LIVE_SPRING, material_share
 from burnsim.shell.geometry import sheet_normals
 from burnsim.shell.implicit import BackwardEuler
 from burnsim.shell.integrators import (
@@ -28,7 +29,6 @@ from burnsim.shell.integrators import (
     symplectic_step,
 )
 from burnsim.shell.lattice import LatticeModel
-from burnsim.shell.materials import LIVE_SPRING, material_share
 from burnsim.shell.midsurface import (
     bending_energy,
     build_midsurface,
@@ -337,7 +337,7 @@ class MidSurfaceSolver(SubsteppedSolver):
         couple has none (ash, or a couple with no live neighbour), over every couple."""
         lattice = self.lattice
         shape = (lattice.ny + 1, lattice.nx + 1)
-        share = material_share(ls.burnt_per_area, lattice.cells_per_area)[:lattice.couples]
+        share = material_share(ls.couple_burnt_cells, lattice.couple_cells)[:lattice.couples]
         grid = x.reshape(*shape, 3)
         live, defined = sheet_normals(grid, share.reshape(shape) >= LIVE_SPRING)
         every, _ = sheet_normals(grid, np.ones(shape, bool))

@@ -19,8 +19,8 @@ class LatticeState:
         rest_length: (S,) float64 [m] of the rest shape, curled by the fire (eqs. 4-8).
         mass: (V,) float64 [kg], falling as the material burns away.
         spring_weight: (S,) float64 in [0, 1], stiffness share left.
-        ignited_per_area: (C,) float64 cells of each couple's area that caught fire.
-        burnt_per_area: (C,) float64 cells of each couple's area burnt out.
+        couple_ignited_cells: (C,) float64 cells (weighted) of each couple that caught fire.
+        couple_burnt_cells: (C,) float64 cells (weighted) of each couple burnt out.
         heat: (V,) float64 heat received in the last step, eq. (2).
         pyrolysis: (V,) float64 pyrolysis received in the last step, eq. (3).
         rotation: (C,) float64 [rad] the turn D of the last step, eq. (6).
@@ -36,8 +36,8 @@ class LatticeState:
     rest_length: np.ndarray
     mass: np.ndarray
     spring_weight: np.ndarray
-    ignited_per_area: np.ndarray
-    burnt_per_area: np.ndarray
+    couple_ignited_cells: np.ndarray
+    couple_burnt_cells: np.ndarray
     heat: np.ndarray
     pyrolysis: np.ndarray
     rotation: np.ndarray

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from burnsim.shell import contact, deformation, forces, materials
+from burnsim.shell import burnout, contact, deformation, forces
 from burnsim.shell.lattice import LatticeModel
 from burnsim.shell.solvers import Contacts, Control, Solver
 from burnsim.shell.state import LatticeState
@@ -37,12 +37,12 @@ def rotations(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, np.n
     """Eqs. (4)-(6): the face strain difference ``de`` (C,) [1] of this step and the
     line directions (C,) bool (along Y); ``ls.rotation`` keeps the turn D [rad]."""
     physics = lattice.physics
-    share = materials.material_share(ls.burnt_per_area, lattice.cells_per_area)
+    share = burnout.material_share(ls.couple_burnt_cells, lattice.couple_cells)
     # Ash does not crumple: D fades with the material left at the couple.
     difference = share[:lattice.couples] * deformation.face_strain_difference(
         ls.heat, ls.pyrolysis, physics.alpha, physics.beta)
     shape = (lattice.ny + 1, lattice.nx + 1)
-    ignited = (ls.ignited_per_area / np.maximum(lattice.cells_per_area, 1.0)).reshape(shape)
+    ignited = (ls.couple_ignited_cells / np.maximum(lattice.couple_cells, 1.0)).reshape(shape)
     along_y = deformation.axis_along_y(ignited).ravel()
     ls.rotation = deformation.turn_angle(difference, along_y, lattice.spacing,
                                          physics.thickness)
@@ -71,13 +71,13 @@ def curl_rest_shape(lattice: LatticeModel, ls: LatticeState) -> None:
 def lose_material(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
     """Masses and spring weights follow the material left (ramped, never a jump)."""
     physics = lattice.physics
-    share = materials.material_share(ls.burnt_per_area, lattice.cells_per_area)
-    materials.ramp(ls.mass, materials.target_mass(lattice.vertex_mass, share,
-                                                  physics.residual_mass),
-                   dt, physics.weakening_time)
-    materials.ramp(ls.spring_weight,
-                   materials.target_weight(share[:lattice.couples], lattice.spring_span),
-                   dt, physics.weakening_time)
+    share = burnout.material_share(ls.couple_burnt_cells, lattice.couple_cells)
+    burnout.ramp(ls.mass, burnout.target_mass(lattice.vertex_mass, share,
+                                              physics.residual_mass),
+                 dt, physics.weakening_time)
+    burnout.ramp(ls.spring_weight,
+                 burnout.target_weight(share[:lattice.couples], lattice.spring_span),
+                 dt, physics.weakening_time)
 
 
 def touching_candidates(lattice: LatticeModel, ls: LatticeState) -> Contacts | None:
