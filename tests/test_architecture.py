@@ -2,8 +2,8 @@
 
 The parts, lowest first: the base (``errors``, ``version``), ``config`` (what a run is asked to
 be), ``fire`` (cells, front, flames, heat), ``shell`` (the lattice and its physics; it embeds
-the fire's cell grid), ``run`` (model, state, step, metrics, scenes, the recorder protocol),
-``recording`` (Rerun), ``sweep`` and ``bench`` (side by side, neither importing the other), then
+the fire's cell grid), ``run`` (model, state, step, metrics, cases, the recorder protocol),
+``recording`` (Rerun), ``sweep_runner`` and ``bench`` (side by side, neither importing the other), then
 ``cli``; the package's ``__init__`` is the public API on top. Read from the source with ``ast``,
 so the rule holds for every import, also those inside functions.
 """
@@ -19,7 +19,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "burnsim"
 
 #: Each part and its height; a module may import from its own part and from lower heights.
 HEIGHT = {"errors": 0, "version": 0, "config": 1, "fire": 2, "shell": 3, "run": 4,
-          "recording": 5, "sweep": 6, "bench": 6, "cli": 7, "": 8}
+          "recording": 5, "sweep_runner": 6, "bench": 6, "cli": 7, "": 8}
 
 
 def module_name(path: Path) -> str:
@@ -104,13 +104,41 @@ def test_no_import_cycle():
     assert cycles == []
 
 
+#: Lines a module may hold: one a reader can take in whole.
+MODULE_LINES = 400
+#: The modules allowed more, each with its budget and why.
+LONGER_MODULES = {
+    "burnsim.config.schema": (520, "the config's one reference: every field's unit, range and "
+                                   "meaning, which splitting would scatter"),
+}
+#: Lines a function may hold, from its ``def`` to its last line.
+FUNCTION_LINES = 80
+
+
 @pytest.mark.parametrize("module", sorted(modules()))
-def test_long_modules_say_why(module):
-    path = modules()[module]
-    lines = len(path.read_text().splitlines())
-    if lines > 400:
-        docstring = ast.get_docstring(ast.parse(path.read_text())) or ""
-        assert "lines" in docstring, f"{module} has {lines} lines and no reason in its docstring"
+def test_modules_keep_to_their_size_budget(module):
+    budget, _ = LONGER_MODULES.get(module, (MODULE_LINES, ""))
+    lines = len(modules()[module].read_text().splitlines())
+    assert lines <= budget, f"{module}: {lines} lines, over its budget of {budget}"
+
+
+def test_only_named_modules_run_past_the_budget_and_each_still_needs_it():
+    for module, (budget, why) in LONGER_MODULES.items():
+        assert why
+        assert module in modules(), f"{module} is gone: drop its budget"
+        assert len(modules()[module].read_text().splitlines()) > MODULE_LINES, (
+            f"{module} fits the common budget now: drop its exception")
+
+
+def test_functions_keep_to_their_size_budget():
+    long = []
+    for module, path in modules().items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lines = node.end_lineno - node.lineno + 1
+                if lines > FUNCTION_LINES:
+                    long.append(f"{module}.{node.name}: {lines} lines")
+    assert long == []
 
 
 def test_the_shell_and_the_fire_take_plain_values():

@@ -12,7 +12,7 @@ import os
 import signal
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -180,18 +180,11 @@ def run(
     """Run an experiment, record it (to a file, and live with --spawn, --connect or
     --serve), and print a summary."""
     rerun_logs(verbose)
-    from burnsim.run.simulate import simulate
-
     live = live_options(spawn, connect, url, serve, port, web_port)
     if no_record and (out is not None or live.wanted):
         given = f"--out {out}" if out is not None else "a live viewer"
         raise fail(f"{given} and --no-record: give one or the other")
-    try:
-        config = load_experiment(experiment, set_ or [], seed=seed, steps=steps)
-        check_inputs(config, experiment)
-        check_solver(config, experiment)
-    except BurnsimError as exc:
-        raise fail(str(exc)) from None
+    config = runnable_config(experiment, set_ or [], seed, steps)
     target = None
     if not no_record and (out is not None or not live.wanted):
         target = out or Path("runs") / f"{config.name}.rrd"
@@ -199,32 +192,75 @@ def run(
     recorder, session = open_recorder(target, config, live, force)
     for note in config.notes:
         typer.echo(f"note: {note}", err=True)
-    total = config.total_steps
     typer.echo(f"building the model: {describe_scene(config)}", err=True)
     if not kernels_cached():
         typer.echo("compiling kernels (first run only)", err=True)
-    beat = Heartbeat("building the model")
-    bar, lines = (progress_bar(total) if sys.stderr.isatty() else
-                  (None, _progress_lines(total)))
+    result = simulate_to_exit(config, recorder, target)
+    if recorder is not None and recorder.live_lost:
+        typer.echo(f"note: {recorder.live_lost}"
+                   + (f"; the file {target} is whole" if target else ""), err=True)
+    typer.echo(summary(config, result, target, session))
+    if session is not None and session.serving:
+        serve_until_stopped(session)
 
-    def progress(k: int, total: int) -> None:
+
+def runnable_config(experiment: str, overrides: list[str], seed: int | None,
+                    steps: int | None) -> Experiment:
+    """The experiment with its overrides, checked as far as a run needs (inputs, solver);
+    bad input is one line and exit 2."""
+    try:
+        config = load_experiment(experiment, overrides, seed=seed, steps=steps)
+        check_inputs(config, experiment)
+        check_solver(config, experiment)
+    except BurnsimError as exc:
+        raise fail(str(exc)) from None
+    return config
+
+
+class RunProgress:
+    """What ``run`` shows on stderr while it runs: a heartbeat while the model builds and
+    the first step compiles, then a bar on a terminal, else a line every few seconds."""
+
+    def __init__(self, total: int) -> None:
+        self.total = total
+        self.beat = Heartbeat("building the model")
+        self.bar: Any = None
+        if sys.stderr.isatty():
+            self.bar, self.lines = progress_bar(total)
+        else:
+            self.lines = _progress_lines(total)
+
+    def step(self, k: int, total: int) -> None:
         if k > 0:
-            beat.stop()
-        lines(k, total)
+            self.beat.stop()
+        self.lines(k, total)
 
-    def built(seconds: float) -> None:
-        beat.what = "first step (the kernels compile on a first run)"
-        typer.echo(f"model built in {seconds:.3f} s; {total} steps", err=True)
-        if bar is not None:
-            bar.start()
+    def built(self, seconds: float) -> None:
+        self.beat.what = "first step (the kernels compile on a first run)"
+        typer.echo(f"model built in {seconds:.3f} s; {self.total} steps", err=True)
+        if self.bar is not None:
+            self.bar.start()
 
+    def stop(self) -> None:
+        self.beat.stop()
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def simulate_to_exit(config: Experiment, recorder, target: Path | None):
+    """Run ``config`` into ``recorder``; however it stops (SIGTERM, Ctrl-C, a non-finite
+    state, bad input found while it runs), one line saying so and where its recording
+    is, and the command's exit status."""
+    from burnsim.run.simulate import simulate
+
+    shown = RunProgress(config.total_steps)
     previous = signal.signal(signal.SIGTERM, terminate)
 
     def saved(form: str) -> str:
         return form.format(target) if recorder is not None and recorder.written else ""
 
     try:
-        result = simulate(config, recorder=recorder, progress=progress, on_built=built)
+        return simulate(config, recorder=recorder, progress=shown.step, on_built=shown.built)
     except Terminated:
         typer.echo(f"terminated{saved('; the recording so far is in {}')}"
                    f"{kept(recorder)}", err=True)
@@ -239,16 +275,8 @@ def run(
     except BurnsimError as exc:
         raise fail(f"{exc}{saved(' (the recording so far is in {})')}") from None
     finally:
-        beat.stop()
+        shown.stop()
         signal.signal(signal.SIGTERM, previous)
-        if bar is not None:
-            bar.stop()
-    if recorder is not None and recorder.live_lost:
-        typer.echo(f"note: {recorder.live_lost}"
-                   + (f"; the file {target} is whole" if target else ""), err=True)
-    typer.echo(summary(config, result, target, session))
-    if session is not None and session.serving:
-        serve_until_stopped(session)
 
 
 def kept(recorder) -> str:
