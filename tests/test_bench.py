@@ -23,26 +23,39 @@ def test_the_band_solver_equals_the_dense_ndimage_rule(method):
     np.testing.assert_allclose(band, dense, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_the_suite_writes_every_section(tmp_path, monkeypatch):
-    from burnsim.cli import bench as cli_bench
+    from burnsim.bench import suite
 
-    monkeypatch.setattr(cli_bench, "SUITES", {"quick": ([32], 32, 3, [64, 128], 3, [100],
-                                                        ["fig8-paper"], [30], 120)})
-    monkeypatch.setattr("burnsim.config.files.experiment_names", lambda: ["spread-circle"])
-    out, plot = tmp_path / "bench.json", tmp_path / "bench.png"
-    done = CliRunner().invoke(app, ["bench", "--quick", "--json", str(out), "--plot", str(plot)])
+    monkeypatch.setattr(suite, "SUITES", {"quick": suite.Suite(
+        "quick", [32], 32, 3, [64, 128], 3, [100], ["fig8-paper"], [30], 120,
+        swing_seconds=0.2)})
+    monkeypatch.setattr("burnsim.config.files.experiment_names",
+                        lambda: ["spread-circle", "hard-paper"])
+    out, plot, page = tmp_path / "bench.json", tmp_path / "bench.png", tmp_path / "docs/b.md"
+    page.parent.mkdir()
+    done = CliRunner().invoke(app, ["bench", "--quick", "--json", str(out), "--plot", str(plot),
+                                    "--markdown", str(page)])
     assert done.exit_code == 0, done.output
     report = json.loads(out.read_text())
     assert {r["solver"] for r in report["spread"]} >= {"eikonal (cell)", "eikonal (point)", "moore",
                                                           "dense moore"}
     assert [h["particles"] for h in report["heat"]] == [100]
-    assert [s["experiment"] for s in report["scenes"]] == ["spread-circle"]
+    assert [s["experiment"] for s in report["scenes"]] == ["spread-circle", "hard-paper"]
+    assert {(r["experiment"], r["scheme"]) for r in report["swing"]} == {
+        ("hard-paper", scheme) for scheme in ("symplectic", "implicit", "midsurface")}
     assert [r["N"] for r in report["scaling"]["rows"]] == [64, 128]
     assert {r["scheme"] for r in report["integrators"]} == {"explicit", "symplectic",
                                                              "implicit", "midsurface"}
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    for section in ("## Spread", "## Heat", "## Integrators", "## Scenes", "## Scaling"):
+    written = page.read_text()
+    for section in ("## Spread", "## Heat", "## Integrators", "## Shell solvers", "## Scenes",
+                    "## Scaling"):
         assert section in done.stdout
+        assert section in written
+    assert written.startswith("# Benchmarks")
+    assert f"--markdown {page}" in written  # the command that wrote it
+    assert "](../bench.png)" in written  # the plot, relative to the page
 
 
 def test_the_implicit_scheme_converges_to_the_accurate_one_as_dt_shrinks():
@@ -65,6 +78,7 @@ def test_peirce_bending_length_is_beam_theory_for_a_small_droop():
     assert bench.peirce_bending_length(side, 0.0) == np.inf
 
 
+@pytest.mark.slow
 def test_a_scene_sheet_as_a_cantilever_has_its_lattice_bending_length():
     """The silk's Peirce strip (drooping near the standard's 41.5 degrees) measures its
     lattice's own bending length (B / q g)^(1/3) within 10%; held by its corners it sags
@@ -74,6 +88,7 @@ def test_a_scene_sheet_as_a_cantilever_has_its_lattice_bending_length():
     assert 0 < row["corner_sag"] < row["tip_droop"]
 
 
+@pytest.mark.slow
 def test_bench_materials_prints_every_named_sheet_and_refuses_a_flat_one():
     done = CliRunner().invoke(app, ["bench", "materials", "hard-paper", "--no-swing"])
     assert done.exit_code == 0, done.output

@@ -94,6 +94,10 @@ def integrator_rows(sets: list[str], steps_per_second: list[int], seconds: float
                               gravity=(0.0, 0.0, -9.81), pins=["left"], max_substeps=100_000,
                               scheme="implicit")
 
+    warm = config_at(sets[0], 1.0 / steps_per_second[0])
+    with np.errstate(all="ignore"):
+        for scheme in SCHEMES:  # each scheme's first step loads its kernels: never timed
+            run_lattice(warm, warm.dt, scheme=scheme)
     rows = []
     for name in sets:
         # The reference: symplectic Euler at a quarter of its stable substep (accurate, no

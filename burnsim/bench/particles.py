@@ -29,6 +29,7 @@ def particle_heat_timing(count: int, binned: bool, dmin: float = 0.01,
     vertices = np.concatenate([np.column_stack([grid, np.full(len(grid), z)])
                                for z in (-0.01, 0.01)])
     exact_spec = ParticleModel(**{**spec.__dict__, "bin_size": None})
+    heat_to_vertices(pool, spec, vertices, 1.0, dmin, 1 / 30)  # loads the kernels: untimed
     started = time.perf_counter()
     for _ in range(repeats):
         move(pool, spec, np.array([0.0, 0.0, -9.81]), np.zeros(3), 1 / 30)

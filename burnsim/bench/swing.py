@@ -74,5 +74,8 @@ def swing_energy(name: str, scheme: str, seconds: float) -> dict:
 
 def swing_energy_rows(names: list[str], seconds: float = 10.0,
                       schemes: tuple[str, ...] = SCHEMES) -> list[dict]:
-    """:func:`swing_energy` for every scene in ``names`` and scheme in ``schemes``."""
+    """:func:`swing_energy` for every scene in ``names`` and scheme in ``schemes``, after a
+    short untimed swing per scheme that loads its kernels."""
+    for scheme in schemes:
+        swing_energy(names[0], scheme, 0.1)
     return [swing_energy(name, scheme, seconds) for name in names for scheme in schemes]

@@ -18,7 +18,7 @@ def timed(solve, repeats: int) -> tuple[object, float]:
 
 
 def markdown_table(header: list[str], rows: list[list[str]]) -> str:
-    """A Markdown table (what ``burnsim bench`` prints, ready for the README)."""
+    """A Markdown table (what ``burnsim bench`` prints, ready for a Markdown page)."""
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
     return "\n".join(lines)

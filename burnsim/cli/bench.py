@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Annotated
 
@@ -13,17 +14,6 @@ from burnsim.errors import BurnsimError
 
 bench_app = typer.Typer(help="Benchmarks: speed against error, printed as tables.",
                         rich_markup_mode=None, invoke_without_command=True)
-
-#: What each suite measures: (spread sizes, dense-rule sizes up to, scene steps,
-#: scaling sizes, scaling steps, particle counts, integrator sets, integrator steps per
-#: second, the reference's steps per second).
-SUITES = {
-    "quick": ([64, 128, 256], 256, 60, [256, 512, 1024], 60, [500, 2_000],
-              ["fig8-paper", "stiff (paper x 1e4)"], [30, 120], 960),
-    "full": ([64, 128, 256, 512, 1024, 2048], 1024, 900, [256, 512, 1024, 2048], 300,
-             [500, 2_000, 10_000], None, [30, 60, 120, 240], 3840),
-}
-
 
 def lattice_scenes(names: list[str] | None, verb: str) -> list[str]:
     """The experiments ``names`` (default: every one with a lattice); a named flat sheet, or
@@ -50,12 +40,16 @@ def bench_suite(
     plot_path: Annotated[Path | None, typer.Option(
         "--plot", metavar="PATH.png", help="also plot the spread solvers' speed against "
         "error (needs matplotlib: burnsim[plot])")] = None,
+    markdown_path: Annotated[Path | None, typer.Option(
+        "--markdown", metavar="PATH.md", help="also write the tables as the benchmarks page "
+        "(docs/benchmarks.md)")] = None,
 ) -> None:
-    """Without a subcommand: the whole suite (spread, heat, integrators, scenes, scaling)
-    as Markdown tables; each figure says what it measured."""
+    """Without a subcommand: the whole suite (spread, heat, integrators, the shell solvers'
+    swing and the materials in the full suite, scenes, scaling) as Markdown tables; each
+    figure says what it measured."""
     if context.invoked_subcommand is not None:
         return
-    from burnsim import bench
+    from burnsim.bench import suite as benches
     from burnsim.config.files import experiment_names
 
     rerun_logs(False)
@@ -64,72 +58,45 @@ def bench_suite(
             import matplotlib  # noqa: F401
         except ImportError:
             raise fail("--plot needs matplotlib: pip install \"burnsim[plot]\"") from None
-    for option, path in (("--json", json_path), ("--plot", plot_path)):
+    paths = (("--json", json_path), ("--plot", plot_path), ("--markdown", markdown_path))
+    for option, path in paths:
         problem = unwritable(path) if path is not None else None
         if problem:  # before the suite runs, not after its minutes
             raise fail(f"{option} {path}: {problem}")
-    (sizes, dense_up_to, scene_steps, scaling, scaling_steps, counts, sets, rates,
-     reference_rate) = SUITES["quick" if quick else "full"]
-    report: dict = {"suite": "quick" if quick else "full"}
-    repeats = 1 if quick else 3  # timings: the median of this many runs
-    spread = report["spread"] = bench.spread_rows(sizes, dense_up_to, repeats=repeats)
-    typer.echo("## Spread: a point source at the centre of a flat unit sheet, cells >= 0.1 L "
-               "from it\n\nmax / mean relative arrival error against the exact time (uniform: "
-               "distance / V; gradient: speed 0.25 to 0.75 m/s along x, arccosh solution), and "
-               f"the solve time of a full burn (median of {repeats} up to N = 1024)\n")
-    typer.echo(bench.markdown_table(
-        ["case", "N", "solver", "max error", "mean error", "time [ms]"], [
-            [r["case"], str(r["N"]), r["solver"], f"{100 * r['max_error']:.2g}%",
-             f"{100 * r['mean_error']:.2g}%", f"{1e3 * r['seconds']:.1f}"] for r in spread]))
-    heat = report["heat"] = []
-    for count in counts:
-        exact_ms, _ = bench.particle_heat_timing(count, binned=False)
-        binned_ms, error = bench.particle_heat_timing(count, binned=True)
-        heat.append({"particles": count, "exact_ms": exact_ms, "binned_ms": binned_ms,
-                     "binned_max_error": error})
-    typer.echo("\n## Heat (eq. 2): particles moved, cooled and heating a 17x17x2 lattice\n")
-    typer.echo(bench.markdown_table(["particles", "exact ms/step", "binned ms/step",
-                                     "binned max error"], [
-        [str(h["particles"]), f"{h['exact_ms']:.2f}", f"{h['binned_ms']:.2f}",
-         f"{100 * h['binned_max_error']:.2f}%"] for h in heat]))
-    integrators = report["integrators"] = bench.integrator_rows(
-        sets or list(bench.SHIPPED_SETS), rates, 0.5, reference_rate)
-    typer.echo("\n## Integrators: a 9x9x2 sheet held along one edge swinging down under "
-               "gravity for 0.5 s; error = largest vertex distance from a reference at dt = "
-               f"1/{reference_rate} s, over the side\n")
-    typer.echo(bench.markdown_table(["set", "dt [s]", "scheme", "stable", "error", "ms/step"], [
-        [r["set"], f"1/{round(1 / r['dt'])}", r["scheme"]] + (
-            [r["note"], "-", "-"] if "note" in r else
-            ["yes" if r["stable"] else "no", f"{100 * r['error']:.3f}%",
-             f"{r['ms_per_step']:.2f}"]) for r in integrators]))
-    scenes = report["scenes"] = bench.scene_rows(experiment_names(), scene_steps,
-                                                 repeats=repeats)
-    processes = [p for p in bench.PROCESSES if p != "recording"]
-    typer.echo(f"\n## Scenes: {scene_steps} steps each, no recording (median of {repeats} "
-               "runs); share of the step time per process (profiled run), and what a "
-               f"recording adds (median of {repeats})\n")
-    typer.echo(bench.markdown_table(["experiment", "steps/s", *processes, "recording"], [
-        [r["experiment"], f"{r['steps_per_s']:.1f}",
-         *[f"{100 * r['shares'][p]:.0f}%" if p in r["shares"] else "-" for p in processes],
-         f"{100 * r['recording_overhead']:+.0f}%"] for r in scenes]))
-    rows, exponent = bench.scaling_rows(scaling, scaling_steps)
-    report["scaling"] = {"rows": rows, "exponent": exponent}
-    typer.echo(f"\n## Scaling: flat spread-only burn from the centre, {scaling_steps} steps, "
-               "each in a fresh process\n")
-    typer.echo(bench.markdown_table(["N", "ms/step", "steps/s", "peak memory [MiB]"], [
-        [str(r["N"]), f"{r['ms_per_step']:.2f}", f"{1e3 / r['ms_per_step']:.0f}",
-         f"{r['peak_bytes'] / 2**20:.0f}"] for r in rows]))
-    typer.echo(f"\nms/step grows as N^{exponent:.2f} (2: with the area; 1: with the front)")
+    suite = benches.SUITES["quick" if quick else "full"]
+    report: dict = {"suite": suite.name}
+    done = []
+    for run_section in benches.sections(suite, experiment_names(), lattice_scenes(None, "")):
+        section = run_section()
+        done.append(section)
+        report[section.key] = section.data
+        report.update(section.extra)
+        typer.echo(("\n" if len(done) > 1 else "") + section.markdown())
     if plot_path is not None:
-        try:
-            bench.plot_speed_error(spread, plot_path)
-        except OSError as exc:
-            raise fail(f"cannot write {plot_path}: {exc.strerror}") from None
+        write_or_fail(plot_path, lambda: bench_plot(report["spread"], plot_path))
     if json_path is not None:
-        try:
-            json_path.write_text(json.dumps(report, indent=1))
-        except OSError as exc:
-            raise fail(f"cannot write {json_path}: {exc.strerror}") from None
+        write_or_fail(json_path, lambda: json_path.write_text(json.dumps(report, indent=1)))
+    if markdown_path is not None:
+        command = " ".join(["burnsim bench"] + (["--quick"] if quick else []) + [
+            f"{option} {path}" for option, path in paths if path is not None])
+        plot = (None if plot_path is None else
+                os.path.relpath(plot_path.resolve(), markdown_path.resolve().parent))
+        write_or_fail(markdown_path, lambda: markdown_path.write_text(
+            benches.page(suite, done, command, plot)))
+
+
+def bench_plot(spread: list[dict], path: Path) -> None:
+    from burnsim import bench
+
+    bench.plot_speed_error(spread, path)
+
+
+def write_or_fail(path: Path, write) -> None:
+    """``write()``, or one line naming ``path`` and exit 2 when it cannot be written."""
+    try:
+        write()
+    except OSError as exc:
+        raise fail(f"cannot write {path}: {exc.strerror}") from None
 
 
 @bench_app.command("spread")
