@@ -15,13 +15,12 @@ def test_compare_series_finds_the_largest_difference_and_its_time():
     times = np.array([0.0, 1.0, 2.0, 3.0])
     a = {"x": (times, np.array([1.0, 2.0, 3.0, 4.0])), "only_a": (times, np.zeros(4))}
     b = {"x": (times, np.array([1.0, 2.5, 3.0, 4.0]))}
-    rows, only_a, only_b = compare_series(a, b, None, rtol=1e-9)
+    rows = compare_series(a, b, None, rtol=1e-9)
     alone, x = rows  # sorted by name
     assert (x.name, x.largest, x.time, x.agree) == ("x", 0.5, 1.0, False)
     assert (x.final_a, x.final_b) == (4.0, 4.0)
-    assert only_a == ["only_a"] and only_b == []
     assert alone.name == "only_a" and not alone.agree and "only in the first" in alone.note
-    loose, _, _ = compare_series(a, b, ["x"], rtol=0.25)  # 0.5 <= 0.25 * 2.5
+    loose = compare_series(a, b, ["x"], rtol=0.25)  # 0.5 <= 0.25 * 2.5
     assert loose[0].agree
     with pytest.raises(BurnsimError, match="only_a: not in the second recording"):
         compare_series(a, b, ["only_a"], rtol=0.0)
@@ -32,7 +31,7 @@ def test_runs_are_compared_at_the_same_simulated_times():
     the other. The same values on the same times agree; by step index they would not."""
     coarse = np.arange(0, 31) / 30.0
     fine = np.arange(0, 61) / 60.0
-    rows, _, _ = compare_series({"r": (coarse, coarse**2)}, {"r": (fine, fine**2)}, None,
+    rows = compare_series({"r": (coarse, coarse**2)}, {"r": (fine, fine**2)}, None,
                                 rtol=1e-12)
     assert rows[0].agree and rows[0].largest == 0.0
 
@@ -43,11 +42,11 @@ def test_a_shorter_run_never_agrees_even_where_both_ran():
     long_times = np.arange(301) / 30.0
     values = np.minimum(long_times, 5.0)
     short = {"m": (long_times[:101], values[:101])}
-    rows, _, _ = compare_series(short, {"m": (long_times, values)}, None, rtol=1e-9)
+    rows = compare_series(short, {"m": (long_times, values)}, None, rtol=1e-9)
     assert not rows[0].agree and "recorded to 3.333 s against 10 s" in rows[0].note
     # ... even when the values at the end happen to agree too.
     flat = {"m": (long_times, np.ones(301))}
-    rows, _, _ = compare_series({"m": (long_times[:101], np.ones(101))}, flat, None, 1e-9)
+    rows = compare_series({"m": (long_times[:101], np.ones(101))}, flat, None, 1e-9)
     assert not rows[0].agree
 
 

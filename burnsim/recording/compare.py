@@ -86,12 +86,12 @@ def compare_metric(name: str, a: tuple[np.ndarray, np.ndarray],
 
 
 def compare_series(a: Series, b: Series, names: list[str] | None,
-                   rtol: float) -> tuple[list[MetricComparison], list[str], list[str]]:
+                   rtol: float) -> list[MetricComparison]:
     """Compare ``names`` (default: every metric either holds) at the times both recorded.
 
-    Returns the comparisons, a metric that only one run holds among them as one that
-    does not agree, and the names of those only ``a`` and only ``b`` hold; a named
-    metric that either lacks is a BurnsimError.
+    Returns the comparisons; a metric that only one run holds is among them, as one that
+    does not agree and says which run holds it. A named metric that either lacks is a
+    BurnsimError.
     """
     if names:
         for name in names:
@@ -115,9 +115,7 @@ def compare_series(a: Series, b: Series, names: list[str] | None,
             final if label == "second" else float("nan"), float("nan"),
             float(times[-1]) if times.size else float("nan"), False,
             f"only in the {label} recording"))
-    only_a = sorted(set(chosen) & (set(a) - set(b)))
-    only_b = sorted(set(chosen) & (set(b) - set(a)))
-    return rows, only_a, only_b
+    return rows
 
 
 #: Config fields :func:`run_differences` already names.
@@ -145,12 +143,10 @@ def run_differences(properties_a: dict[str, Any], end_a: float,
 
 @dataclass(frozen=True)
 class RecordingComparison:
-    """What ``burnsim compare`` reports: the metrics, those only one run holds, and the
-    ways the runs differ besides (one line each)."""
+    """What ``burnsim compare`` reports: the metrics (one that only one run holds says so)
+    and the ways the runs differ besides (one line each)."""
 
     rows: list[MetricComparison]
-    only_a: list[str]
-    only_b: list[str]
     differences: list[str]
 
     @property
@@ -177,7 +173,7 @@ def compare_recordings(first: str | Path, second: str | Path, names: list[str] |
         except BurnsimError as exc:
             raise BurnsimError(f"{path}: {exc}") from None
     series = [read_timed_metrics(store) for store in stores]
-    rows, only_a, only_b = compare_series(series[0], series[1], names, rtol)
+    rows = compare_series(series[0], series[1], names, rtol)
     # the recorded time is the last frame's, whether or not the run recorded its metrics
     ends = [float(times[-1]) if times.size else 0.0
             for _, times in (read_frames(store) for store in stores)]
@@ -189,7 +185,7 @@ def compare_recordings(first: str | Path, second: str | Path, names: list[str] |
         if changed:
             more = f" and {len(changed) - 8} more" if len(changed) > 8 else ""
             differences.append("config differs in: " + ", ".join(changed[:8]) + more)
-    return RecordingComparison(rows, only_a, only_b, differences)
+    return RecordingComparison(rows, differences)
 
 
 def _changed_fields(a: Any, b: Any, prefix: str = "") -> list[str]:
