@@ -3,14 +3,15 @@
 The parts, lowest first: the base (``errors``, ``version``), ``config`` (what a run is asked to
 be), ``fire`` (cells, front, flames, heat), ``shell`` (the lattice and its physics; it embeds
 the fire's cell grid), ``run`` (model, state, step, metrics, cases, the recorder protocol),
-``recording`` (Rerun), ``sweep_runner`` and ``bench`` (side by side, neither importing the other), then
-``cli``; the package's ``__init__`` is the public API on top. Read from the source with ``ast``,
-so the rule holds for every import, also those inside functions.
+``recording`` (Rerun), ``sweep_runner`` and ``bench`` (side by side, neither importing the
+other), then ``cli``; the package's ``__init__`` is the public API on top. Read from the
+source with ``ast``, so the rule holds for every import, also those inside functions.
 """
 
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -123,7 +124,7 @@ def test_modules_keep_to_their_size_budget(module):
 
 
 def test_only_named_modules_run_past_the_budget_and_each_still_needs_it():
-    for module, (budget, why) in LONGER_MODULES.items():
+    for module, (_, why) in LONGER_MODULES.items():
         assert why
         assert module in modules(), f"{module} is gone: drop its budget"
         assert len(modules()[module].read_text().splitlines()) > MODULE_LINES, (
@@ -180,3 +181,26 @@ def test_every_scheme_has_its_solver_and_the_same_traits():
     assert set(SOLVERS) == set(SCHEMES)
     for name, solver in SOLVERS.items():
         assert solver.substepped == SCHEMES[name].substepped, name
+
+
+#: A file named in code or docs: a path under the repository's folders, or a Markdown link.
+CITED_PATH = re.compile(
+    r"(?<![\w/.-])((?:burnsim|tests|docs|experiments)/[\w/.-]*\w\.(?:py|md|toml|png))")
+MARKDOWN_LINK = re.compile(r"\]\(([^)#\s]+\.(?:md|png))(?:#[^)]*)?\)")
+
+
+def test_every_file_the_code_and_docs_cite_exists():
+    """The package, the docs and the README name only files the repository has (the tests
+    name files they make, so they are not read)."""
+    root = PACKAGE.parent
+    sources = [*PACKAGE.rglob("*.py"), *(root / "docs").glob("*.md"), root / "README.md"]
+    missing = []
+    for source in sources:
+        text = source.read_text()
+        for cited in CITED_PATH.findall(text):
+            if not (root / cited).exists():
+                missing.append(f"{source.relative_to(root)}: {cited}")
+        for linked in MARKDOWN_LINK.findall(text):
+            if not linked.startswith("http") and not (source.parent / linked).exists():
+                missing.append(f"{source.relative_to(root)}: {linked}")
+    assert missing == []

@@ -94,6 +94,7 @@ def test_run_refuses_to_overwrite_without_force(tmp_path):
 
 
 @pytest.mark.parametrize("args", [["run", "nope"], ["show", "nope"], ["inspect", "nope.rrd"]])
+@pytest.mark.slow
 def test_console_script_exits_2_without_traceback(args):
     env = dict(os.environ, CI="1")
     done = subprocess.run([sys.executable, "-m", "burnsim.cli", *args], capture_output=True,

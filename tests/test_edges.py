@@ -70,6 +70,7 @@ def test_a_full_disk_stops_the_run_naming_the_path_and_leaves_nothing(tmp_path, 
     assert list(tmp_path.iterdir()) == []  # no partial file, no lock
 
 
+@pytest.mark.slow
 def test_a_full_filesystem_is_one_line_and_exit_2(tmp_path):
     """On a real 1 MiB tmpfs, where Rerun's own file sink blocked for good in its flush."""
     small = tmp_path / "small"
@@ -91,6 +92,7 @@ def test_a_full_filesystem_is_one_line_and_exit_2(tmp_path):
 
 @pytest.mark.parametrize("args", [["list"], ["show", "paper"], ["schema"],
                                   ["run", "spread-circle", "--steps", "5", "--no-record"]])
+@pytest.mark.slow
 def test_a_full_standard_output_is_one_line_and_exit_2(args):
     with open("/dev/full", "w") as full:
         done = cli(*args, stdout=full)
@@ -99,6 +101,7 @@ def test_a_full_standard_output_is_one_line_and_exit_2(args):
     assert "No space left on device" in done.stderr and "Traceback" not in done.stderr
 
 
+@pytest.mark.slow
 def test_a_reader_that_stops_reading_ends_the_command_quietly():
     listing = subprocess.Popen([*CLI, "schema"], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, env=dict(os.environ, CI="1"))
@@ -180,6 +183,7 @@ def test_an_interrupted_recording_says_so_in_inspect(tmp_path, small_config):
     assert "status         interrupted at step 20 of 60 (t = 0.667 s)" in done.stdout
 
 
+@pytest.mark.slow
 def test_a_recording_killed_while_written_is_refused_by_compare_in_one_line(tmp_path):
     """A run killed with -9 mid-way: its partial file lacks the run's properties (they
     are sent in the first chunk, which the writer had not flushed yet) and its status."""
@@ -258,6 +262,7 @@ def test_set_steps_replaces_a_files_duration_and_sweep_takes_set_and_steps(tmp_p
     assert summary.properties["config"]["steps"] == 12
 
 
+@pytest.mark.slow
 def test_a_sweep_killed_after_its_first_run_keeps_its_table_and_is_not_overwritten(tmp_path):
     sweeping = subprocess.Popen([*CLI, "sweep", "spread-circle", "--grid",
                                  "sheet.cells=64,512,512", "--grid", "dt=0.01", "--out",

@@ -38,6 +38,7 @@ def test_every_lattice_scene_configures_the_whole_model(name):
     assert np.linalg.norm(config.environment.gravity) == pytest.approx(9.81)
 
 
+@pytest.mark.slow
 def test_a_wheel_ships_the_experiments_and_runs_them(tmp_path):
     """Built and unpacked outside the checkout, the package lists and runs its experiments."""
     import os
@@ -53,6 +54,7 @@ def test_a_wheel_ships_the_experiments_and_runs_them(tmp_path):
     assert built.returncode == 0, built.stderr
     (wheel,) = (tmp_path / "wheel").glob("burnsim-*.whl")
     with zipfile.ZipFile(wheel) as archive:
+        assert "burnsim/py.typed" in archive.namelist()  # its types reach a type checker
         archive.extractall(tmp_path / "site")
     env = dict(os.environ, PYTHONPATH=str(tmp_path / "site"), CI="1")
     env.pop("BURNSIM_EXPERIMENTS", None)

@@ -64,7 +64,12 @@ REFUSED = {
 }
 
 
-@pytest.mark.parametrize("case", list(RUNS))
+#: The largest grid is the slow tier's.
+SLOW_CASES = {"N = 2048, flat"}
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.slow) if c in SLOW_CASES
+                                  else c for c in RUNS])
 def test_hard_case_ends_finite_and_bounded(case):
     name, overrides, steps = RUNS[case]
     overrides = [*SMALL, *overrides] if name == "paper" else overrides

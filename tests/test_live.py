@@ -133,6 +133,7 @@ def test_sweep_connect_streams_every_run(tmp_path, receiver):
     assert len(runs) == 2  # two configs, two recordings, side by side in the viewer
 
 
+@pytest.mark.slow
 def test_run_serve_hosts_the_run_until_stopped(tmp_path):
     port, web = free_port(), free_port()
     serving = subprocess.Popen(
@@ -171,6 +172,7 @@ def test_run_serve_hosts_the_run_until_stopped(tmp_path):
     ["--spawn", "--port", "{closed}"],
     ["--spawn", "--connect"],
 ])
+@pytest.mark.slow
 def test_a_viewer_that_cannot_be_reached_is_refused_in_one_line(tmp_path, options):
     closed = free_port()
     options = [o.replace("{closed}", str(closed)) for o in options]
@@ -185,6 +187,7 @@ def test_a_viewer_that_cannot_be_reached_is_refused_in_one_line(tmp_path, option
     assert not list(tmp_path.rglob("*.rrd"))  # refused before anything ran
 
 
+@pytest.mark.slow
 def test_a_viewer_that_goes_away_mid_run_costs_the_run_nothing(tmp_path, receiver):
     out = tmp_path / "run.rrd"
     running = subprocess.Popen(
@@ -202,6 +205,7 @@ def test_a_viewer_that_goes_away_mid_run_costs_the_run_nothing(tmp_path, receive
     assert read_status(open_store(out)) == "complete"
 
 
+@pytest.mark.slow
 def test_record_in_a_notebook_shows_a_viewer_that_reads_the_run(tmp_path, monkeypatch):
     pytest.importorskip("rerun_notebook")
     from rerun import notebook

@@ -92,6 +92,7 @@ def test_a_lattice_stiffer_than_its_material_or_without_one_is_refused():
     assert "lattice.stretch_stiffness takes the place of a material's" in str(refused.value)
 
 
+@pytest.mark.slow
 def test_paper_s_softer_lattice_burns_alike_but_curls_lower_than_its_material():
     """The controlled case for paper's softer lattice: 7 s of the burn (coarser cells) as
     shipped (600 N/m) and with the between springs carrying the material's 1.8e5 N/m. The fire is
@@ -135,9 +136,11 @@ def test_a_bad_material_value_names_its_field_and_range():
 
 @pytest.fixture(scope="module")
 def rows():
+    """Every material scene measured (about half a minute): its tests are the slow tier's."""
     return {row["experiment"]: row for row in material_rows(MATERIAL_SCENES)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", MATERIAL_SCENES)
 def test_peirce_bending_length_is_the_real_material_s(rows, name):
     """ASTM D1388: a strip of twice the real bending length, clamped, droops to Peirce's
@@ -148,6 +151,7 @@ def test_peirce_bending_length_is_the_real_material_s(rows, name):
     assert row["inverted"] == 0  # no couple turned over, clamped, hung or corner-held
 
 
+@pytest.mark.slow
 def test_a_30_cm_cloth_hangs_from_its_clamp_and_card_stands_out(rows):
     assert rows["paper"]["tip_droop_share"] >= 0.6
     assert rows["cloth"]["tip_droop_share"] >= 0.8
@@ -156,6 +160,7 @@ def test_a_30_cm_cloth_hangs_from_its_clamp_and_card_stands_out(rows):
     assert 0.05 <= rows["hard-paper"]["tip_droop_share"] <= 0.6
 
 
+@pytest.mark.slow
 def test_corner_held_cloth_sags_and_silk_hardly_stretches(rows):
     # held by its corners (clips that let it pivot) the cotton sags 2.8 cm, as on a lattice
     # twice as fine (the next test)
@@ -163,6 +168,7 @@ def test_corner_held_cloth_sags_and_silk_hardly_stretches(rows):
     assert rows["silk"]["hung_stretch"] < 0.03
 
 
+@pytest.mark.slow
 def test_the_corner_held_drape_is_converged_at_twice_the_lattice(rows):
     _, finer, inverted, _ = held_sheet("cloth", ["corners"], 6.0, damping_rate=SETTLE_RATE,
                                        lattice_cells=32)
@@ -171,6 +177,7 @@ def test_the_corner_held_drape_is_converged_at_twice_the_lattice(rows):
     assert inverted == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper", "cloth", "silk"])
 def test_the_scene_s_integrator_swings_the_sheet_as_the_reference_does(name):
     """Against its own scheme at 8 times the substeps. Silk flaps past the vertical by 1 s,

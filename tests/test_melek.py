@@ -121,6 +121,7 @@ def test_comparison_run_prints_the_table():
     assert "corner share > 10%" in out.stdout
 
 
+@pytest.mark.slow
 def test_both_models_burn_the_same_sheet_to_a_similar_end_ours_no_faster_than_flat():
     """Without the slope term (Cv = 0) only the sheets' geometry can change the fire: ours
     burns as the flat sheet does (within 5%), Melek's stretched one a little less (within

@@ -120,6 +120,7 @@ def swing(name: str, seconds: float):
     return (np.array(energy) - start) / max(kinetic), inverted, thickness, model
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper", "cloth", "hard-paper", "silk"])
 def test_an_undamped_swing_keeps_its_energy_and_no_couple_turns_over(name):
     """10 s of swinging at the scene's dt on its own lattice: the energy stays within 2% of
@@ -149,6 +150,7 @@ def cantilever_droop(n: int, stiffness: float) -> tuple[float, float]:
     return -float(mid[:, -1, 2].mean()), expected
 
 
+@pytest.mark.slow
 def test_a_held_edge_clamps_and_the_droop_is_the_bending_stiffness_s():
     """Clamped, not hinged: the tip droops ``q l^4 / (8 B)`` (small droop), within 10% on
     16^2 and closer on 32^2; a hinge would let it hang down."""

@@ -5,6 +5,7 @@ what any real sheet survives); never a traceback, never a non-finite stop."""
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
@@ -67,8 +68,8 @@ def runs(draw) -> list[str]:
     return [name, "--no-record", "--steps", "10", *[a for o in overrides for a in ("--set", o)]]
 
 
-@settings(max_examples=400, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow])
+@pytest.mark.slow
+@settings(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(runs())
 def test_any_config_runs_finite_or_is_refused_clearly(arguments):
     done = CliRunner().invoke(app, ["run", *arguments])

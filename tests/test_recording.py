@@ -137,6 +137,7 @@ def blueprint_items(path: Path) -> list[str]:
     return sorted(set(re.findall(r"/(?:view|container)/[0-9a-f-]{36}", printed)))
 
 
+@pytest.mark.slow
 def test_rerun_logs_only_with_verbose(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "RUST_LOG"}
     stderr = {}
@@ -187,6 +188,7 @@ def start_long_run(out: Path) -> subprocess.Popen:
     return proc
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("signum", "code", "word"), [(signal.SIGINT, 130, "interrupted"),
                                                      (signal.SIGTERM, 143, "terminated")])
 def test_a_stopped_run_leaves_a_readable_recording(tmp_path, signum, code, word):
@@ -205,6 +207,7 @@ def test_a_stopped_run_leaves_a_readable_recording(tmp_path, signum, code, word)
     assert not list(tmp_path.glob("*.partial.rrd"))  # nothing left beside it
 
 
+@pytest.mark.slow
 def test_a_second_writer_of_one_new_file_is_refused(tmp_path):
     """Two runs started together into one new file: one writes it, the other is refused
     in one line (exit 2), whichever order they reach it in; nothing is left beside it."""
@@ -297,6 +300,7 @@ def test_mesh_loses_the_burnt_blocks(recorded):
     assert len(positions) < len(mesh.rest_positions())
 
 
+@pytest.mark.slow
 def test_a_recorded_paper_run_shows_its_flames_and_every_burnt_cell_burning(tmp_path):
     """The whole reduced paper run, recorded at its default frame rate (every other step):
     the particles are in its frames (all of them, with the smoke drawn), and no cell goes
@@ -366,6 +370,7 @@ def test_flames_are_drawn_hot_to_cool_and_smoke_is_faint(tmp_path, small_config)
             >= 0).sum() == (pool.temperature[pool.alive] >= 798.0).sum()
 
 
+@pytest.mark.slow
 def test_mesh_and_grid_lines_hold_only_what_is_left(tmp_path, small_config):
     config = small_config("cloth", cells=32, steps=600, extra=["lattice.nx=8", "lattice.ny=8",
                                                                "recording.frame_rate=5"])

@@ -31,6 +31,7 @@ print(int(status.split()[0]) * 1024)
     ("paper", ["sheet.cells=512"]),
     ("paper", ["lattice.nx=48", "lattice.ny=48", "integrator.max_substeps=100000"]),
 ])
+@pytest.mark.slow
 def test_the_estimate_is_within_20_percent_of_the_peak(name, overrides):
     done = subprocess.run([sys.executable, "-c", MEASURE, name, *overrides],
                           capture_output=True, text=True, timeout=300,

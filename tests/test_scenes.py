@@ -13,6 +13,9 @@ from burnsim import simulate
 from burnsim.config.files import experiment_names, load_experiment
 from burnsim.recording.rerun_recorder import RerunRecorder
 
+#: Every test here runs whole scenes (their module fixtures): the slow tier.
+pytestmark = pytest.mark.slow
+
 #: The scenes with coarser cells (the fire is cheap); each keeps its lattice, which its curl
 #: needs (a curl tight for a coarser one turns couples over).
 REDUCED = ["sheet.cells=32"]

@@ -128,6 +128,7 @@ def curled_sheet(n: int, curvature: float) -> np.ndarray:
     return np.array([circle_curvature(mid[j][:, [0, 2]]) for j in range(n + 1)])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n", [16, 32])
 def test_a_curl_tight_for_the_lattice_is_reached_on_it(n):
     """15 /m over 0.3 m is a 4.5 rad roll; on 16^2 a flexion spring spans 0.56 rad of it.

@@ -102,6 +102,7 @@ def test_a_failed_run_is_a_row_with_its_error(tmp_path, monkeypatch):
     assert sum(bool(r["recording"]) for r in rows) == 3
 
 
+@pytest.mark.slow
 def test_a_sweep_on_a_dask_scheduler_gives_the_same_table(tmp_path):
     pytest.importorskip("distributed")
     local, remote = tmp_path / "local", tmp_path / "remote"
@@ -152,6 +153,7 @@ def table_and_folder_agree(out, rows):
     assert not list(out.glob(".*.partial.rrd"))  # no half-written file left behind
 
 
+@pytest.mark.slow
 def test_ctrl_c_cancels_the_pending_runs_and_keeps_the_finished_ones(tmp_path):
     import signal
 
@@ -175,6 +177,7 @@ def test_ctrl_c_cancels_the_pending_runs_and_keeps_the_finished_ones(tmp_path):
     table_and_folder_agree(tmp_path, rows)
 
 
+@pytest.mark.slow
 def test_sigterm_stops_the_workers_and_writes_the_finished_rows(tmp_path):
     """As from ``timeout`` or a scheduler: exit 143, the runs not started cancelled, the
     running ones stopped with their recordings so far, no worker left alive."""

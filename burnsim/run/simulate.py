@@ -234,7 +234,7 @@ def simulate(config: Experiment, *, recorder: Recorder | None = None,
         build_time = time.perf_counter() - building
         if on_built is not None:
             on_built(build_time)
-        history, frames = History(model.steps + 1), []
+        history, frames = History(model.steps + 1), list[int]()
         started = time.perf_counter()
         recorder.open(run_info(config), model)
         run_loop(config, model, state, solver, recorder, history, frames, progress)
