@@ -1,6 +1,6 @@
 """The Rerun recorder: one ``.rrd`` per run, replayable, queryable and comparable.
 
-Entities (stable; the README documents them):
+Entities (stable; docs/recordings.md documents them):
 
 - ``/sheet/cells`` — cell states as a segmentation image (0 unburnt,
   1 burning, 2 burnt) with an annotation context, every frame; drawn as the

@@ -3,7 +3,7 @@
 Vertices are stored flat, ``v = layer * (ny + 1) * (nx + 1) + j * (nx + 1) + i``,
 layer 0 the bottom face (z = -thickness / 2) and layer 1 the top (z = +thickness
 / 2); a *couple* is the pair ``(i, j)`` of both layers. Each couple is in charge
-of the cells nearest to it (its area); its mass is their share of the sheet's, and a
+of the cells nearest to it (its cells); its mass is their share of the sheet's, and a
 spring's stiffness is the share of sheet it spans (:func:`area_share`: a half along
 the border), so the sheet is the same material up to its edges.
 
