@@ -109,7 +109,7 @@ def test_no_import_cycle():
 MODULE_LINES = 400
 #: The modules allowed more, each with its budget and why.
 LONGER_MODULES = {
-    "burnsim.config.schema": (520, "the config's one reference: every field's unit, range and "
+    "burnsim.config.schema": (560, "the config's one reference: every field's unit, range and "
                                    "meaning, which splitting would scatter"),
 }
 #: Lines a function may hold, from its ``def`` to its last line.

@@ -45,7 +45,8 @@ RUNS = {
     "Table 1's heaviest sheet": ("paper", ["lattice.material.areal_density=1.161"], 60),
     "a very light sheet": ("paper", ["lattice.material.areal_density=1e-4",
                                      "integrator.max_substeps=100000"], 60),
-    # (implicit: without paper's self-contact, which acts in the symplectic substeps)
+    # (implicit: without paper's self-contact and table friction, which act in the substeps
+    # of the symplectic and midsurface schemes)
     "springs 10,000x Table 1": ("paper", ["lattice.material.stretch_stiffness=6e6",
                                           "lattice.stretch_stiffness=6e6",
                                           "integrator.scheme=implicit"], 30),
@@ -76,6 +77,7 @@ def test_hard_case_ends_finite_and_bounded(case):
     if "integrator.scheme=implicit" in overrides:
         raw, _ = load_raw(name)
         raw["lattice"].pop("self_contact", None)
+        raw["environment"].pop("friction", None)
         for override in overrides:
             apply_override(raw, *parse_override(override))
         raw.pop("duration", None)

@@ -172,6 +172,9 @@ class Experiment(Strict):
                 f"dt = {self.dt} s lets the front cross {cells_per_step:.1f} cells per step; "
                 f"at most {MAX_CELLS_PER_STEP:g} allowed: dt <= {dt_max:.4g} s for this V0 and N"
             )
+        if self.environment.friction is not None and self.environment.ground is None:
+            raise ValueError("environment.friction is the ground's: give environment.ground "
+                             "too, or leave friction unset")
         if self.lattice is not None:
             self._check_lattice(self.lattice)
         return self
@@ -253,6 +256,12 @@ class Experiment(Strict):
             raise ValueError(
                 f"lattice.self_contact acts in the substeps of integrator.scheme = {holding}, "
                 f"not {scheme}; use one of them, or leave self_contact unset")
+        if self.environment.friction is not None and not traits.ground_friction:
+            holding = " or ".join(f'"{name}"' for name, held in SCHEMES.items()
+                                  if held.ground_friction)
+            raise ValueError(
+                f"environment.friction acts in the substeps of integrator.scheme = {holding}, "
+                f"not {scheme}; use one of them, or leave friction unset")
 
     @property
     def total_steps(self) -> int:

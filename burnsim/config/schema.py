@@ -305,6 +305,7 @@ class SchemeTraits:
             (symplectic; the midsurface scheme's follow its own bending bound, which its
             solver checks).
         self_contact: it holds the sheet off itself (in its substeps).
+        ground_friction: it applies the ground's friction (in its substeps).
         factorises: it keeps a sparse factorisation (memory grows faster than the lattice).
     """
 
@@ -312,19 +313,20 @@ class SchemeTraits:
     substepped: bool
     spring_substeps: bool
     self_contact: bool
+    ground_friction: bool
     factorises: bool
 
 
 #: Every scheme by name: the one table the config's checks read.
 SCHEMES = {
     "symplectic": SchemeTraits(step_bounded=False, substepped=True, spring_substeps=True,
-                               self_contact=True, factorises=False),
+                               self_contact=True, ground_friction=True, factorises=False),
     "implicit": SchemeTraits(step_bounded=False, substepped=False, spring_substeps=False,
-                             self_contact=False, factorises=True),
+                             self_contact=False, ground_friction=False, factorises=True),
     "explicit": SchemeTraits(step_bounded=True, substepped=False, spring_substeps=False,
-                             self_contact=False, factorises=False),
+                             self_contact=False, ground_friction=False, factorises=False),
     "midsurface": SchemeTraits(step_bounded=False, substepped=True, spring_substeps=False,
-                               self_contact=True, factorises=False),
+                               self_contact=True, ground_friction=True, factorises=False),
 }
 
 
@@ -397,12 +399,45 @@ class Wind(Strict):
     gust_amplitude: float = Field(
         0.0, ge=0.0, le=10.0, description="relative amplitude of the gusts [1], range [0, 10]")
     gust_period: float = Field(2.0, gt=0.0, le=1e4, description="period of the gusts [s]")
-    drag: float = Field(
-        1.2, ge=0.0, le=1e4,
-        description="normal drag coefficient [kg/m^3]: F = drag A ((w - v).n) |(w - v).n| n")
+    air_density: float = Field(
+        1.204, ge=0.0, le=100.0,
+        description="density of the air rho [kg/m^3], range [0, 100]: 1.204, dry air at 20 C "
+                    "and 101.325 kPa (ISO 2533's standard atmosphere)")
+    drag_coefficient: float = Field(
+        1.17, ge=0.0, le=3.0,
+        description="pressure drag coefficient C_d of the sheet across the flow [1], range "
+                    "[0, 3]: 1.17, a square flat plate normal to the flow (Hoerner, "
+                    "Fluid-Dynamic Drag, 1965, ch. 3); F = rho C_d A ((w - v).n) |(w - v).n| n / 2 "
+                    "on the sheet's area A, once")
 
 
 Edge = Literal["top", "bottom", "left", "right", "corners"]
+
+
+class Friction(Strict):
+    """Coulomb friction of the ground plane on the sheet, static and kinetic
+    (:mod:`burnsim.shell.ground`): a sheet on the table holds unless it is pulled along the
+    table harder than ``static`` times its weight, and slides against ``kinetic`` times it."""
+
+    static: float = Field(
+        0.4, ge=0.0, le=2.0,
+        description="static friction coefficient mu_s [1], range [0, 2]: 0.4, within the "
+                    "0.28-0.49 measured for objects on paper over a wooden plank (The Physics "
+                    "Factbook, 'Coefficients of Friction for Paper', 2005) and the 0.3-0.5 "
+                    "given for paper on wood")
+    kinetic: float = Field(
+        0.3, ge=0.0, le=2.0,
+        description="kinetic friction coefficient mu_k [1], range [0, 2], at most static: "
+                    "0.3, chosen a quarter below the static one, as sliding paper measures "
+                    "below its static friction (TAPPI T 549 measures both)")
+
+    @model_validator(mode="after")
+    def _kinetic_at_most_static(self):
+        if self.kinetic > self.static:
+            raise ValueError(f"friction.kinetic = {self.kinetic:g} exceeds friction.static = "
+                             f"{self.static:g}: a sliding sheet never holds harder than a "
+                             "resting one; give kinetic <= static")
+        return self
 
 
 class Environment(Strict):
@@ -420,6 +455,9 @@ class Environment(Strict):
     ground: float | None = Field(
         None, ge=-1e4, le=1e4,
         description="height z of a ground plane the sheet rests on [m]; none if unset")
+    friction: Friction | None = Field(
+        None, description="the ground's Coulomb friction on the sheet; none if unset (needs "
+                          "a ground)")
     pinned_edges: list[Edge] = Field(
         default_factory=list,
         description="lattice edges held in place: top (y = side), bottom (y = 0), left, right, "

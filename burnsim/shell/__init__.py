@@ -14,6 +14,7 @@
 - :mod:`~burnsim.shell.midsurface`: the mid-surface's discrete shell in small steps.
 - :mod:`~burnsim.shell.stencil`: the springs grouped by index offset for the compiled substeps.
 - :mod:`~burnsim.shell.contact`: self-contact between the couples.
+- :mod:`~burnsim.shell.ground`: the ground's Coulomb friction, where it stops a couple.
 - :mod:`~burnsim.shell.geometry`: normals and the mid-surface.
 - :mod:`~burnsim.shell.burnout`: what burning takes from each couple: its mass and springs.
 - :mod:`~burnsim.shell.melek`: the Melek-style baseline, a kinematic chain of rigid folds.

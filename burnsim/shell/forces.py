@@ -63,15 +63,17 @@ def gravity_force(mass: np.ndarray, gravity: np.ndarray) -> np.ndarray:
     return mass[:, None] * gravity[None, :]
 
 
-def buoyancy_force(heat_rate: np.ndarray, area: np.ndarray, coefficient: float,
+def buoyancy_force(heat_rate: np.ndarray, couple_area: np.ndarray, coefficient: float,
                    gravity: np.ndarray) -> np.ndarray:
     """Eq. (11)'s buoyancy: upward (against gravity) ``coefficient * heat_rate * area`` per
     vertex (V, 3) [N], from the heat it receives per second ``heat_rate`` (V,) and the
-    sheet's area it stands for ``area`` (V,) [m^2]: the hot gas pushes on the sheet as a
-    pressure, so a finer lattice's vertices each take their area's share and the sheet's
-    push does not depend on the lattice (``coefficient`` [N s / (heat m^2)])."""
+    sheet's area its couple stands for ``couple_area`` (C,) [m^2]: the hot gas pushes on
+    the sheet as a pressure, the heat on either face over the couple's area, so a finer
+    lattice's vertices each take their area's share and the sheet's push does not depend
+    on the lattice (``coefficient`` [N s / (heat m^2)])."""
     norm = np.linalg.norm(gravity)
     up = -gravity / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
+    area = np.tile(couple_area, heat_rate.size // couple_area.size)
     return coefficient * (heat_rate * area)[:, None] * up[None, :]
 
 
@@ -84,20 +86,21 @@ def vertex_normals(x: np.ndarray) -> np.ndarray:
 
 
 def wind_force(x: np.ndarray, v: np.ndarray, area: np.ndarray, wind: np.ndarray,
-               drag: float) -> tuple[np.ndarray, np.ndarray]:
-    """Quasi-steady normal pressure of the relative wind on each vertex's area, and its
-    velocity derivative.
+               pressure: float) -> tuple[np.ndarray, np.ndarray]:
+    """Quasi-steady pressure drag of the relative wind across the sheet on each vertex's
+    area, and its velocity derivative.
 
-    ``F = drag A ((w - v).n) |(w - v).n| n`` (V, 3) [N], and ``-dF/dv =
-    2 drag A |(w - v).n| n n^T`` (V, 3, 3) [kg/s], the drag the relative wind puts on
-    a moving vertex (an implicit scheme takes it into its step; explicitly, a light
-    sheet in a strong wind overshoots); ``area`` (V,) [m^2], ``wind`` (3,) [m/s],
-    ``drag`` [kg/m^3].
+    ``F = k A ((w - v).n) |(w - v).n| n`` (V, 3) [N] with ``k = rho C_d / 2`` (``pressure``
+    [kg/m^3]: a flat plate's drag ``rho C_d A w^2 / 2`` across the flow), and ``-dF/dv =
+    2 k A |(w - v).n| n n^T`` (V, 3, 3) [kg/s], the drag the relative wind puts on a moving
+    vertex (an implicit scheme takes it into its step; explicitly, a light sheet in a
+    strong wind overshoots); ``area`` (V,) [m^2] (a face's vertex carries half its couple's
+    area, so the sheet takes the pressure once), ``wind`` (3,) [m/s].
     """
     normal = vertex_normals(x)
     relative = np.sum((wind[None, :] - v) * normal, axis=1)
-    force = (drag * area * relative * np.abs(relative))[:, None] * normal
-    blocks = (2.0 * drag * area * np.abs(relative))[:, None, None] * (
+    force = (pressure * area * relative * np.abs(relative))[:, None] * normal
+    blocks = (2.0 * pressure * area * np.abs(relative))[:, None, None] * (
         normal[:, :, None] * normal[:, None, :])
     return force, blocks
 
@@ -169,3 +172,35 @@ def limit_stretch(x: np.ndarray, springs: np.ndarray, rest_length: np.ndarray, l
     """
     _limit_stretch(x, np.ascontiguousarray(springs), np.asarray(rest_length, np.float64),
                    float(limit), np.asarray(inverse_mass, np.float64), int(passes))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def add_midsurface_wind(x, v, columns, rows, area, inverse_mass, wind, pressure, force):
+    """Add the wind's pressure drag ``k A ((w - v).n) |(w - v).n| n`` (as :func:`wind_force`)
+    on the mid-surface's couples, the first ``columns * rows`` of ``x`` and ``v`` (C, 3) [m,
+    m/s], into ``force`` [N], with each couple's normal taken now from its neighbours
+    (``d/dx x d/dy`` by central differences, one-sided at the edges, the bottom-to-top
+    direction at rest) and its sheet area ``area`` (C,) [m^2]: a sheet that turns within a
+    step turns its wind with it."""
+    for j in range(rows):
+        for i in range(columns):
+            c = j * columns + i
+            if inverse_mass[c] == 0.0:
+                continue
+            left, right = (c - 1 if i > 0 else c), (c + 1 if i < columns - 1 else c)
+            below, above = (c - columns if j > 0 else c), (c + columns if j < rows - 1 else c)
+            ax, ay, az = (x[right, 0] - x[left, 0], x[right, 1] - x[left, 1],
+                          x[right, 2] - x[left, 2])
+            bx, by, bz = (x[above, 0] - x[below, 0], x[above, 1] - x[below, 1],
+                          x[above, 2] - x[below, 2])
+            nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+            size = math.sqrt(nx * nx + ny * ny + nz * nz)
+            if size == 0.0:
+                continue
+            nx, ny, nz = nx / size, ny / size, nz / size
+            relative = ((wind[0] - v[c, 0]) * nx + (wind[1] - v[c, 1]) * ny
+                        + (wind[2] - v[c, 2]) * nz)
+            push = pressure * area[c] * relative * abs(relative)
+            force[c, 0] += push * nx
+            force[c, 1] += push * ny
+            force[c, 2] += push * nz

@@ -31,6 +31,7 @@ from burnsim.shell.forces import (
     limit_stretch,
     spring_forces,
 )
+from burnsim.shell.ground import friction
 from burnsim.shell.stencil import SpringStencil, add_stencil_forces
 
 #: The share of symplectic Euler's stable step (``h omega < 2``) a substep takes by default.
@@ -62,6 +63,7 @@ class Dynamics:
         stencil: the springs grouped for the symplectic substeps
             (:mod:`burnsim.shell.stencil`), built once with the lattice.
         ground: height of the ground plane [m] or None.
+        friction: its static and kinetic friction coefficients [1] (0, 0: none).
         stretch_limit: Provot's largest strain, or None.
         stretch_passes: most Jacobi passes of its projection per step.
         live_springs: (S,) bool, springs that still have material (the stretch limit
@@ -81,6 +83,7 @@ class Dynamics:
     stiffness: np.ndarray
     stencil: SpringStencil
     ground: float | None = None
+    friction: tuple[float, float] = (0.0, 0.0)
     stretch_limit: float | None = None
     stretch_passes: int = 4
     live_springs: np.ndarray | None = None
@@ -231,10 +234,33 @@ def explicit_step(x, v, external, dyn: Dynamics, dt: float) -> None:
     constrain(x, v, dyn, dt)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _stop_on_ground(v, inverse_mass, bottom, top, friction_static, friction_kinetic):
+    """The ground stops couple ``(bottom, top)``'s fall as a whole (velocities (3, V)) and
+    its friction acts on the couple's tangential momentum with the normal impulse it gave
+    (:mod:`burnsim.shell.ground`); the faces keep their velocity relative to each other."""
+    mass = impulse = px = py = 0.0
+    for i in (bottom, top):
+        if inverse_mass[i] > 0.0:
+            m = 1.0 / inverse_mass[i]
+            impulse += m * max(-v[2, i], 0.0)
+            v[2, i] = max(v[2, i], 0.0)
+            mass += m
+            px += m * v[0, i]
+            py += m * v[1, i]
+    if mass > 0.0:
+        vx, vy = px / mass, py / mass
+        fx, fy = friction(vx, vy, impulse / mass, friction_static, friction_kinetic)
+        for i in (bottom, top):
+            if inverse_mass[i] > 0.0:
+                v[0, i] += fx - vx
+                v[1, i] += fy - vy
+
+
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _symplectic_substeps(x, v, external, offsets, stiffness, rest_length, inverse_mass,
-                         damping_factor, h, substeps, ground, drag, contact_pairs,
-                         contact_distance, contact_rate):
+                         damping_factor, h, substeps, ground, friction_static,
+                         friction_kinetic, drag, contact_pairs, contact_distance, contact_rate):
     """The substeps on positions, velocities and outer forces stored by coordinate, (3, V),
     the springs as :mod:`burnsim.shell.stencil` slots (G, V)."""
     count = x.shape[1]
@@ -257,17 +283,25 @@ def _symplectic_substeps(x, v, external, offsets, stiffness, rest_length, invers
         if contact_pairs.shape[0]:
             separate_couples(x.T, v.T, inverse_mass, contact_pairs, contact_distance,
                              contact_rate)
+        # A couple lying on the table stops moving into it before it drifts, with the
+        # table's friction (resting contact at velocity level: a held sheet never creeps).
+        for c in range(half):
+            if min(x[2, c], x[2, c + half]) <= ground:
+                _stop_on_ground(v, inverse_mass, c, c + half, friction_static,
+                                friction_kinetic)
         for axis in range(3):
             for i in range(count):
                 x[axis, i] += h * v[axis, i]
         # The table pushes every couple that reaches below it back up as a whole (its
-        # faces keep their distance) and stops its fall, in every substep.
+        # faces keep their distance) and stops its fall, with its friction
+        # (:mod:`burnsim.shell.ground`), in every substep.
         for c in range(half):
             low = min(x[2, c], x[2, c + half])
             if low < ground:
                 for i in (c, c + half):
                     x[2, i] += ground - low
-                    v[2, i] = max(v[2, i], 0.0)
+                _stop_on_ground(v, inverse_mass, c, c + half, friction_static,
+                                friction_kinetic)
 
 
 def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> None:
@@ -293,6 +327,7 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
                          dyn.stencil.slots(dyn.rest_length, 1.0),
                          np.asarray(dyn.inverse_mass, np.float64), damping, float(h),
                          int(substeps), -np.inf if dyn.ground is None else float(dyn.ground),
+                         float(dyn.friction[0]), float(dyn.friction[1]),
                          np.zeros((0, 3, 3)) if dyn.drag_blocks is None
                          else np.ascontiguousarray(dyn.drag_blocks, np.float64),
                          np.zeros((0, 2), np.int64) if dyn.contact_pairs is None

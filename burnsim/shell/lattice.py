@@ -60,8 +60,10 @@ class Physics:
         buoyancy: upward pressure per heat rate [N s / (heat m^2)].
         residual_mass [1], weakening_time [s]: burning material.
         stretch_limit: Provot's largest strain or None; stretch_passes: its most passes.
-        gravity: (3,) [m/s^2]; ground: plane height [m] or None.
-        wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s], drag.
+        gravity: (3,) [m/s^2]; ground: plane height [m] or None; friction_static,
+            friction_kinetic: its Coulomb friction coefficients [1] (0: none).
+        wind: (3,) mean wind [m/s] or None; gust_amplitude [1], gust_period [s];
+            wind_pressure: ``rho C_d / 2`` [kg/m^3], the wind's pressure per squared speed.
         scheme, substeps, max_substeps, step_fraction, tolerance, max_iterations,
             refactor_after: the integrator.
         model: 'ours', 'melek' or 'both' (see :class:`burnsim.config.Lattice`).
@@ -90,10 +92,12 @@ class Physics:
     stretch_passes: int
     gravity: np.ndarray
     ground: float | None
+    friction_static: float
+    friction_kinetic: float
     wind: np.ndarray | None
     gust_amplitude: float
     gust_period: float
-    drag: float
+    wind_pressure: float
     scheme: str
     substeps: int | None
     max_substeps: int
@@ -128,7 +132,9 @@ class LatticeModel:
         corner_edges: (E,) bool, mid-surface edges with both couples in a corner
             quarter-square of side L/4.
         vertex_mass: (V,) float64 [kg] at the start.
-        vertex_area: (V,) float64 [m^2] of sheet each vertex stands for (per face).
+        couple_area: (C,) float64 [m^2] of sheet each couple stands for.
+        vertex_area: (V,) float64 [m^2], half its couple's: what a pressure on the sheet
+            (the wind's) acts on at each vertex, so the two faces carry the sheet once.
         pinned: (V,) bool, held in place.
         cell_couples: (P, 4) int64, the four couples around each padded cell.
         cell_couple_weights: (P, 4) float64, bilinear shares of the cell for those couples
@@ -157,6 +163,7 @@ class LatticeModel:
     mid_edge_length: np.ndarray
     corner_edges: np.ndarray
     vertex_mass: np.ndarray
+    couple_area: np.ndarray
     vertex_area: np.ndarray
     pinned: np.ndarray
     cell_couples: np.ndarray
@@ -344,7 +351,8 @@ def build_lattice(grid: Grid, side: float, nx: int, ny: int, thickness: float,
                                minlength=(nx + 1) * (ny + 1))
     couple_mass = mass * couple_cells / grid.size
     vertex_mass = np.tile(0.5 * couple_mass, 2)
-    vertex_area = np.tile(side * side * couple_cells / grid.size, 2)
+    couple_area = side * side * couple_cells / grid.size
+    vertex_area = np.tile(0.5 * couple_area, 2)
     pinned = np.zeros((2, ny + 1, nx + 1), bool)
     for edge in pinned_edges:
         if edge == "corners":
@@ -367,7 +375,8 @@ def build_lattice(grid: Grid, side: float, nx: int, ny: int, thickness: float,
         spring_direction2=direction2, mid_edges=mid_edges,
         mid_edge_length=np.linalg.norm(rest[mid_edges[:, 1]] - rest[mid_edges[:, 0]], axis=1),
         corner_edges=near_corner[mid_edges[:, 0]] & near_corner[mid_edges[:, 1]],
-        vertex_mass=vertex_mass, vertex_area=vertex_area, pinned=pinned.ravel(),
+        vertex_mass=vertex_mass, couple_area=couple_area, vertex_area=vertex_area,
+        pinned=pinned.ravel(),
         cell_couples=grid.pad(cell_couples, 0),
         cell_couple_weights=grid.pad(cell_couple_weights, 0.0),
         couple_cells=couple_cells,

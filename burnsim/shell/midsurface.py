@@ -45,6 +45,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from burnsim.shell.forces import add_midsurface_wind
+from burnsim.shell.ground import friction
 from burnsim.shell.lattice import FLEXION, SHEAR, STRUCTURAL, LatticeModel, area_share
 
 
@@ -235,15 +237,15 @@ def _bending_forces(x, triples, triple_stiffness, targets, cells, twist_stiffnes
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _forces(x, v, start, external, drag, triples, triple_stiffness, targets, cells,
+def _forces(x, v, external, wind, triples, triple_stiffness, targets, cells,
             twist_stiffness, springs, rest, stiffness, slack, force):
     """The forces of the substep on the couples (C, 3) [N], into ``force``: the outer
-    forces with their drag ``-D (v - v0)``, bending, twist and the stretch springs."""
+    forces, the wind at the substep's shape and velocity (``wind``: a
+    :class:`MidSurfaceWind`'s arrays, or none), bending, twist and the stretch springs."""
     force[:] = external
-    for i in range(drag.shape[0]):
-        for a in range(3):
-            for b in range(3):
-                force[i, a] -= drag[i, a, b] * (v[i, b] - start[i, b])
+    columns, rows, area, inverse_mass, velocity, pressure = wind
+    if pressure > 0.0:
+        add_midsurface_wind(x, v, columns, rows, area, inverse_mass, velocity, pressure, force)
     _bending_forces(x, triples, triple_stiffness, targets, cells, twist_stiffness, force)
     for s in range(springs.shape[0]):
         a, b = springs[s, 0], springs[s, 1]
@@ -260,6 +262,33 @@ def _forces(x, v, start, external, drag, triples, triple_stiffness, targets, cel
         force[b, 2] -= tension * dz
 
 
+#: The wind of a sheet without one (:func:`wind_arrays`).
+NO_WIND = (0, 0, np.zeros(0), np.zeros(0), np.zeros(3), 0.0)
+
+
+def wind_arrays(lattice: LatticeModel, inverse_mass: np.ndarray, wind: np.ndarray | None,
+                pressure: float) -> tuple:
+    """What the substeps need of the wind: the lattice's columns and rows of couples, their
+    areas (C,) [m^2], the inverse masses (C + G,) [1/kg], the step's wind (3,) [m/s] and
+    its pressure per squared speed ``rho C_d / 2`` [kg/m^3]; :data:`NO_WIND` without one."""
+    if wind is None or pressure == 0.0:
+        return NO_WIND
+    return (lattice.nx + 1, lattice.ny + 1, lattice.couple_area, inverse_mass,
+            np.asarray(wind, np.float64), float(pressure))
+
+
+def wind_rate(lattice: LatticeModel, wind: np.ndarray, velocity: np.ndarray,
+              inverse_mass: np.ndarray) -> float:
+    """The fastest the wind's drag pulls a couple toward the wind's velocity [1/s]: its
+    derivative ``2 k A (|w| + |v|) / m`` at the largest relative speed a couple moving at
+    ``velocity`` (C, 3) [m/s] meets, a bound the substeps keep as they keep the forces'
+    frequency (a light char follows the wind within a fraction of a millisecond)."""
+    couples = lattice.couples
+    speed = np.linalg.norm(wind) + np.linalg.norm(velocity, axis=1)
+    return float((2.0 * lattice.physics.wind_pressure * lattice.couple_area * speed
+                  * inverse_mass[:couples]).max())
+
+
 def shell_forces(x: np.ndarray, mid: MidSurface, rest: np.ndarray, stiffness: np.ndarray,
                  slack: np.ndarray, triple_stiffness: np.ndarray,
                  twist_stiffness: np.ndarray, targets: np.ndarray) -> np.ndarray:
@@ -267,8 +296,8 @@ def shell_forces(x: np.ndarray, mid: MidSurface, rest: np.ndarray, stiffness: np
     [m] (the couples, then the anchors), minus the gradient of :func:`bending_energy` and
     the springs' ``k (l - l0)^2 / 2`` (for a ``slack`` spring, only where it is stretched)."""
     force = np.zeros_like(x)
-    _forces(x, x, x, np.zeros_like(x), np.zeros((0, 3, 3)), mid.triples, triple_stiffness,
-            targets, mid.cells, twist_stiffness, mid.springs, rest, stiffness, slack, force)
+    _forces(x, x, np.zeros_like(x), NO_WIND, mid.triples, triple_stiffness, targets,
+            mid.cells, twist_stiffness, mid.springs, rest, stiffness, slack, force)
     return force
 
 
@@ -301,23 +330,35 @@ def _part_touching(x, v, inverse_mass, pairs, distance, rate):
         v[b, 2] += wb * impulse * nz
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _rest_on_ground(x, v, inverse_mass, ground, friction_static, friction_kinetic):
+    """A couple lying on the ground stops moving into it before it drifts, with the
+    ground's friction on what it stopped (:mod:`burnsim.shell.ground`): resting contact at
+    velocity level, so a held sheet does not creep."""
+    for i in range(x.shape[0]):
+        if inverse_mass[i] > 0.0 and x[i, 2] <= ground and v[i, 2] < 0.0:
+            stopped = -v[i, 2]
+            v[i, 2] = 0.0
+            v[i, 0], v[i, 1] = friction(v[i, 0], v[i, 1], stopped, friction_static,
+                                        friction_kinetic)
+
+
 @njit(cache=True, error_model="numpy", fastmath=True)
-def midsurface_substeps(x, v, external, inverse_mass, damping_factor, drag, triples,
+def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, triples,
                         triple_stiffness, targets, cells, twist_stiffness, springs, rest,
                         stiffness, slack, contact_pairs, contact_distance, contact_rate,
-                        ground, h, substeps):
+                        ground, friction_static, friction_kinetic, h, substeps):
     """``substeps`` velocity-Verlet steps of ``h`` [s] (module docstring), in place on the
     couples' positions ``x`` and velocities ``v`` (C, 3) [m, m/s]: outer forces
-    ``external`` (C, 3) [N] with their drag ``drag`` (C, 3, 3) [kg/s] (``-D (v - v0)``;
-    empty without wind), ``damping_factor`` (C,) ``1 / (1 + h c / m)`` at each half kick,
+    ``external`` (C, 3) [N] and the wind on the substep's own shape and velocity (``wind``,
+    :func:`wind_arrays`), ``damping_factor`` (C,) ``1 / (1 + h c / m)`` at each half kick,
     bending triples and twist cells with their targets, the stretch springs (E, 2) with
     ``rest`` (E,) [m] and ``stiffness`` (E,) [N/m] (those ``slack`` (E,) pull only), contact
     pairs held
     ``contact_distance`` [m] apart and the ground at height ``ground`` [m] for the
-    couples' midpoints."""
+    couples' midpoints, with its friction coefficients (:mod:`burnsim.shell.ground`)."""
     force = np.empty_like(x)
-    start = v.copy()
-    _forces(x, v, start, external, drag, triples, triple_stiffness, targets, cells,
+    _forces(x, v, external, wind, triples, triple_stiffness, targets, cells,
             twist_stiffness, springs, rest, stiffness, slack, force)
     for _ in range(substeps):
         for i in range(x.shape[0]):
@@ -325,13 +366,17 @@ def midsurface_substeps(x, v, external, inverse_mass, damping_factor, drag, trip
                 v[i, axis] = (v[i, axis] + 0.5 * h * inverse_mass[i] * force[i, axis]) * (
                     damping_factor[i])
         _part_touching(x, v, inverse_mass, contact_pairs, contact_distance, contact_rate)
+        _rest_on_ground(x, v, inverse_mass, ground, friction_static, friction_kinetic)
         for i in range(x.shape[0]):
             for axis in range(3):
                 x[i, axis] += h * v[i, axis]
             if inverse_mass[i] > 0.0 and x[i, 2] < ground:
                 x[i, 2] = ground
-                v[i, 2] = max(v[i, 2], 0.0)
-        _forces(x, v, start, external, drag, triples, triple_stiffness, targets, cells,
+                stopped = max(-v[i, 2], 0.0)
+                v[i, 2] += stopped
+                v[i, 0], v[i, 1] = friction(v[i, 0], v[i, 1], stopped, friction_static,
+                                            friction_kinetic)
+        _forces(x, v, external, wind, triples, triple_stiffness, targets, cells,
                 twist_stiffness, springs, rest, stiffness, slack, force)
         for i in range(x.shape[0]):
             for axis in range(3):

@@ -35,6 +35,8 @@ from burnsim.shell.midsurface import (
     force_rows,
     frequency_bound,
     midsurface_substeps,
+    wind_arrays,
+    wind_rate,
 )
 from burnsim.shell.state import LatticeState
 
@@ -47,10 +49,15 @@ class Control:
         external: (V, 3) float64 [N] gravity, buoyancy and wind (eq. 11 without damping).
         drag: (V, 3, 3) float64 [kg/s] their velocity derivative ``-dF/dv`` (the wind's
             drag), or None where there is none.
+        wind_force: (V, 3) float64 [N], the wind's part of ``external``, or None.
+        wind: (3,) float64 [m/s], the step's wind (gusts and all), or None: a solver that
+            takes the wind at its substeps' own shape uses it in place of ``wind_force``.
     """
 
     external: np.ndarray
     drag: np.ndarray | None = None
+    wind_force: np.ndarray | None = None
+    wind: np.ndarray | None = None
 
 
 @dataclass
@@ -75,7 +82,9 @@ def dynamics(lattice: LatticeModel, ls: LatticeState, control: Control | None = 
                     springs=lattice.springs, stencil=lattice.stencil,
                     rest_length=ls.rest_length,
                     stiffness=lattice.stiffness * ls.spring_weight,
-                    ground=physics.ground, stretch_limit=physics.stretch_limit,
+                    ground=physics.ground,
+                    friction=(physics.friction_static, physics.friction_kinetic),
+                    stretch_limit=physics.stretch_limit,
                     stretch_passes=physics.stretch_passes,
                     live_springs=ls.spring_weight >= LIVE_SPRING,
                     drag_blocks=None if control is None else control.drag,
@@ -238,26 +247,26 @@ class MidSurfaceSolver(SubsteppedSolver):
         x, v = self._with_anchors(moving), self._with_anchors(v, 0.0)
         inverse = self._with_anchors(np.where(self.held, 0.0, 1.0 / mass))
         stiffness, rest, slack, triple_stiffness, twist = self._weighted(state_in)
-        external = control.external.reshape(2, couples, 3).sum(axis=0)
-        drag = (np.zeros((0, 3, 3)) if control.drag is None
-                else control.drag.reshape(2, couples, 3, 3).sum(axis=0))
+        outer = (control.external if control.wind_force is None
+                 else control.external - control.wind_force)
+        external = outer.reshape(2, couples, 3).sum(axis=0)
+        wind = wind_arrays(lattice, inverse, control.wind, physics.wind_pressure)
         omega = frequency_bound(
             force_rows(mid, x, rest, stiffness, slack, triple_stiffness, twist), inverse)
-        if drag.shape[0]:
-            omega = max(omega, float((np.trace(drag, axis1=1, axis2=2)
-                                      * inverse[:couples]).max()))
+        if control.wind is not None:
+            omega = max(omega, wind_rate(lattice, control.wind, v[:couples], inverse))
         self.substeps = self.fixed or min(self.most, self.needed_substeps(omega, dt))
         h = dt / self.substeps
         midsurface_substeps(
             x, v, self._with_anchors(external, 0.0), inverse,
             np.full(len(x), 1.0 / (1.0 + 0.5 * h * physics.damping_rate)),
-            np.ascontiguousarray(drag), mid.triples, triple_stiffness,
+            wind, mid.triples, triple_stiffness,
             self._targets(state_in, normal_before), mid.cells, twist, mid.springs, rest,
             stiffness, slack, np.zeros((0, 2), np.int64) if contacts is None
             else np.ascontiguousarray(contacts.pairs, np.int64),
             0.0 if contacts is None else contacts.distance, 1.0 / dt,
-            -np.inf if physics.ground is None else physics.ground + 0.5 * thickness, h,
-            self.substeps)
+            -np.inf if physics.ground is None else physics.ground + 0.5 * thickness,
+            physics.friction_static, physics.friction_kinetic, h, self.substeps)
         x, v = x[:couples], v[:couples]
         normal = self._normals(x, state_in)
         turn = 0.5 * thickness * (normal - normal_before) / dt

@@ -23,14 +23,15 @@ def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float
     physics = lattice.physics
     total = forces.gravity_force(ls.mass, physics.gravity)
     if physics.buoyancy > 0:
-        total += forces.buoyancy_force(ls.heat / dt, lattice.vertex_area,
+        total += forces.buoyancy_force(ls.heat / dt, lattice.couple_area,
                                        physics.buoyancy, physics.gravity)
     if physics.wind is None:
         return Control(total)
     gust = 1.0 + physics.gust_amplitude * math.sin(2 * math.pi * time / physics.gust_period)
-    wind, drag = forces.wind_force(ls.positions, ls.velocities, lattice.vertex_area,
-                                   physics.wind * gust, physics.drag)
-    return Control(total + wind, drag)
+    blowing = physics.wind * gust
+    wind, drag = forces.wind_force(ls.positions, ls.velocities, lattice.vertex_area, blowing,
+                                   physics.wind_pressure)
+    return Control(total + wind, drag, wind, blowing)
 
 
 def rotations(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, np.ndarray]:

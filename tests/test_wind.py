@@ -1,0 +1,107 @@
+"""The wind on the sheet: a flat plate's pressure drag, taken once over the sheet's area, and a
+hung curtain that leans until that drag and its weight balance."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from burnsim.config.files import load_experiment
+from burnsim.run.model import build_model, lattice_solver
+from burnsim.run.state import initial_state
+from burnsim.run.step import step
+from burnsim.shell.forces import add_midsurface_wind, wind_force
+
+AIR_DENSITY, DRAG_COEFFICIENT = 1.204, 1.17  # the schema's defaults: air at 20 C, a flat plate
+
+
+def curtain(overrides=(), steps=None):
+    """The curtain's cloth in a steady wind, its fire never lit (a line at t = 1000 s)."""
+    return load_experiment("curtain", ["sheet.cells=32", "ignition.lines.0.time=1000.0",
+                                       "environment.wind.gust_amplitude=0.0", *overrides],
+                           steps=steps)
+
+
+@pytest.mark.parametrize("n", [8, 16])
+def test_the_drag_summed_over_a_sheet_is_a_flat_plate_s(n):
+    """A flat sheet at rest across a wind w takes rho C_d A w^2 / 2 in all, on any lattice."""
+    config = curtain([f"lattice.nx={n}", f"lattice.ny={n}"])
+    model = build_model(config, np.random.default_rng(0))
+    lattice, ls = model.lattice, initial_state(model).lattice
+    speed = 2.0
+    force, _ = wind_force(ls.positions, ls.velocities, lattice.vertex_area,
+                          np.array([0.0, 0.0, speed]), lattice.physics.wind_pressure)
+    area = config.sheet.side ** 2
+    expected = 0.5 * AIR_DENSITY * DRAG_COEFFICIENT * area * speed**2
+    np.testing.assert_allclose(force.sum(axis=0), [0.0, 0.0, expected], rtol=1e-12,
+                               atol=1e-15)
+
+
+def plate_angle(pressure_per_speed2: float, speed: float, weight: float) -> float:
+    """The angle [rad] from the vertical at which a hung sheet's weight per area ``weight``
+    [Pa] balances the drag across it, ``k (w cos theta)^2 = weight sin theta`` (the normal
+    components; the sheet's tension takes the rest, so a uniformly loaded sheet hangs
+    straight at this angle)."""
+    ratio = pressure_per_speed2 * speed**2 / weight
+    return math.asin((math.sqrt(1.0 + 4.0 * ratio**2) - 1.0) / (2.0 * ratio))
+
+
+@pytest.mark.parametrize("scheme", ["symplectic", "midsurface"])
+@pytest.mark.parametrize("speed", [1.0, 2.0])
+def test_a_hung_curtain_leans_until_its_wind_and_weight_balance(speed, scheme):
+    config = curtain([f"environment.wind.velocity=[0.0, 0.0, {speed}]",
+                      f"integrator.scheme='{scheme}'"], steps=300)
+    model = build_model(config, np.random.default_rng(0))
+    state, solver = initial_state(model), lattice_solver(model)
+    _, ny, nx, _ = model.lattice.grid_shape()
+    middle = nx // 2
+    angles = []
+    for k in range(config.total_steps):
+        step(model, state, solver)
+        if k >= config.total_steps - 60:  # its last 2 s, settled
+            mid = state.lattice.positions.reshape(2, ny, nx, 3).mean(axis=0)
+            top, bottom = mid[-1, middle], mid[0, middle]
+            angles.append(math.atan2(bottom[2] - top[2], top[1] - bottom[1]))
+    weight = config.lattice.material.areal_density * 9.81
+    expected = plate_angle(0.5 * AIR_DENSITY * DRAG_COEFFICIENT, speed, weight)
+    assert math.degrees(np.mean(angles)) == pytest.approx(math.degrees(expected), abs=1.0)
+    assert np.ptp(angles) < math.radians(2.0)  # settled, not flapping
+
+
+def test_the_midsurface_wind_is_the_faces_wind_on_a_flat_sheet():
+    """The mid-surface's substeps take the wind at their own shape: on a flat sheet moving
+    through it, what they take is what the two faces take together."""
+    config = curtain(["lattice.nx=6", "lattice.ny=6"])
+    model = build_model(config, np.random.default_rng(0))
+    lattice, ls = model.lattice, initial_state(model).lattice
+    rng = np.random.default_rng(1)
+    velocity = rng.normal(0.0, 0.5, (lattice.couples, 3))
+    faces_v = np.concatenate([velocity, velocity])
+    wind = np.array([0.3, -0.4, 2.0])
+    faces, _ = wind_force(ls.positions, faces_v, lattice.vertex_area, wind,
+                          lattice.physics.wind_pressure)
+    mid = ls.positions.reshape(2, lattice.couples, 3).mean(axis=0)
+    force = np.zeros_like(mid)
+    add_midsurface_wind(mid, velocity, lattice.nx + 1, lattice.ny + 1, lattice.couple_area,
+                        np.ones(lattice.couples), wind, lattice.physics.wind_pressure, force)
+    np.testing.assert_allclose(force, faces.reshape(2, lattice.couples, 3).sum(axis=0),
+                               rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("speed", [5.0, 10.0, 20.0])
+def test_the_burning_curtain_runs_finite_in_a_strong_wind_under_the_midsurface_scheme(speed):
+    """The wind taken at the substeps' own shape: the light char the fire leaves follows the
+    wind within a fraction of a millisecond and turns within a step, which a wind frozen at
+    the step's start pumped to hundreds of m/s (non-finite at 12-18 s). Finite, and no couple
+    turns over."""
+    from burnsim import simulate
+
+    config = load_experiment("curtain", [
+        "sheet.cells=32", "integrator.scheme='midsurface'",
+        f"environment.wind.velocity=[0.0, 0.0, {speed}]"], steps=600)
+    result = simulate(config)
+    assert all(np.isfinite(v) for v in result.final_metrics().values())
+    assert max(result.metrics["inverted_couples"]) == 0
