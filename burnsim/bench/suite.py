@@ -96,21 +96,31 @@ def spread_section(suite: Suite) -> Section:
         rows)
 
 
-def heat_section(suite: Suite) -> Section:
+def heat_rows(counts: list[int]) -> list[dict]:
+    """Per particle count: ms per step of the exact and the binned heat, the binned error."""
     rows = []
-    for count in suite.particle_counts:
+    for count in counts:
         exact_ms, _ = particle_heat_timing(count, binned=False)
         binned_ms, error = particle_heat_timing(count, binned=True)
         rows.append({"particles": count, "exact_ms": exact_ms, "binned_ms": binned_ms,
                      "binned_max_error": error})
+    return rows
+
+
+def heat_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """The heat table's header and cells (for :func:`markdown_table` or ``format_table``)."""
+    return (["particles", "exact ms/step", "binned ms/step", "binned max error"],
+            [[str(h["particles"]), f"{h['exact_ms']:.2f}", f"{h['binned_ms']:.2f}",
+              f"{100 * h['binned_max_error']:.2f}%"] for h in rows])
+
+
+def heat_section(suite: Suite) -> Section:
+    rows = heat_rows(suite.particle_counts)
     return Section(
         "heat", "Heat (eq. 2): particles moved, cooled and heating a 17x17x2 lattice",
         "The exact sum is a compiled single-precision loop over the pairs; the binned one "
         "the two-level sum of `particles.bin_size`, with its largest error against it.",
-        markdown_table(["particles", "exact ms/step", "binned ms/step", "binned max error"], [
-            [str(h["particles"]), f"{h['exact_ms']:.2f}", f"{h['binned_ms']:.2f}",
-             f"{100 * h['binned_max_error']:.2f}%"] for h in rows]),
-        rows)
+        markdown_table(*heat_table(rows)), rows)
 
 
 def integrator_section(suite: Suite) -> Section:
@@ -142,35 +152,26 @@ def swing_section(suite: Suite, names: list[str]) -> Section:
         f"{suite.swing_seconds:g} s at the scene's dt with its self-contact: the largest gain "
         "and loss of energy over the swing's largest drop of potential energy, couples turned "
         "over, substeps a step and ms per step (`burnsim bench swing`).",
-        markdown_table(["experiment", "scheme", "largest gain", "largest loss", "inverted",
-                        "substeps", "ms/step"],
-                       [[r["experiment"], r["scheme"]] + (
-                           [r["note"], "-", "-", "-", "-"] if "note" in r else [
-                               f"{100 * r['gain']:.2f}%", f"{100 * r['loss']:.2f}%",
-                               f"{r['inverted']:.0f}", str(r["substeps"]),
-                               f"{r['ms_per_step']:.1f}"]) for r in rows]),
-        rows)
+        markdown_table(*swing_table(rows)), rows)
+
+
+def swing_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """The shell solvers' swing table: header and cells."""
+    return (["experiment", "scheme", "largest gain", "largest loss", "inverted", "substeps",
+             "ms/step"],
+            [[r["experiment"], r["scheme"]] + ([r["note"], "-", "-", "-", "-"] if "note" in r
+                                               else [f"{100 * r['gain']:.2f}%",
+                                                     f"{100 * r['loss']:.2f}%",
+                                                     f"{r['inverted']:.0f}", str(r["substeps"]),
+                                                     f"{r['ms_per_step']:.1f}"])
+             for r in rows])
 
 
 def materials_section(names: list[str]) -> Section:
     rows = material_rows(names)
     swings = swing_rows(names)
-    table = markdown_table(
-        ["experiment", "q [g/m^2]", "B [N m]", "t [mm]", "c [cm]", "real c [cm]",
-         "droop [%]", "corner sag [cm]", "hung strain [%]", "inverted", "real material"],
-        [[r["experiment"], f"{1e3 * r['areal_density']:.0f}", f"{r['bending_stiffness']:.3g}",
-          f"{1e3 * r['thickness']:.2f}", f"{100 * r['bending_length']:.2f}",
-          f"{100 * r['real_low']:.1f}-{100 * r['real_high']:.1f}",
-          f"{100 * r['tip_droop_share']:.0f}", f"{100 * r['corner_sag']:.2f}",
-          f"{100 * r['hung_stretch']:.2f}", f"{r['inverted']:.0f}", r["real_source"]]
-         for r in rows])
-    swing = markdown_table(
-        ["experiment", "scheme", "error 0.5 s [%]", "error 1 s [%]", "energy lost [mJ]",
-         "reference's [mJ]", "ms/step"],
-        [[r["experiment"], r["scheme"], f"{100 * r['error_0.5']:.3g}",
-          f"{100 * r['error_1']:.3g}", f"{1e3 * r['energy_lost']:.3g}",
-          f"{1e3 * r['reference_energy_lost']:.3g}", f"{r['ms_per_step']:.1f}"]
-         for r in swings])
+    table = markdown_table(*material_table(rows))
+    swing = markdown_table(*material_swing_table(swings))
     return Section(
         "materials", "Materials: each sheet against the real one it is named for",
         "No fire, 6 s under gravity (`burnsim bench materials`): the bending length `c` of a "
@@ -181,6 +182,29 @@ def materials_section(names: list[str]) -> Section:
         outro="Then each sheet swings, held along one edge and released flat, for 1 s at "
               "its scene's dt, against the scene's own scheme at 8x its substeps:\n\n" + swing,
         extra={"swing": swings})
+
+
+def material_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Each sheet against its real material: header and cells."""
+    return (["experiment", "q [g/m^2]", "B [N m]", "t [mm]", "c [cm]", "real c [cm]",
+             "droop [%]", "corner sag [cm]", "hung strain [%]", "inverted", "real material"],
+            [[r["experiment"], f"{1e3 * r['areal_density']:.0f}",
+              f"{r['bending_stiffness']:.3g}", f"{1e3 * r['thickness']:.2f}",
+              f"{100 * r['bending_length']:.2f}",
+              f"{100 * r['real_low']:.1f}-{100 * r['real_high']:.1f}",
+              f"{100 * r['tip_droop_share']:.0f}", f"{100 * r['corner_sag']:.2f}",
+              f"{100 * r['hung_stretch']:.2f}", f"{r['inverted']:.0f}", r["real_source"]]
+             for r in rows])
+
+
+def material_swing_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Each sheet's swing against its scene's own scheme refined: header and cells."""
+    return (["experiment", "scheme", "error 0.5 s [%]", "error 1 s [%]", "energy lost [mJ]",
+             "reference's [mJ]", "ms/step"],
+            [[r["experiment"], r["scheme"], f"{100 * r['error_0.5']:.3g}",
+              f"{100 * r['error_1']:.3g}", f"{1e3 * r['energy_lost']:.3g}",
+              f"{1e3 * r['reference_energy_lost']:.3g}", f"{r['ms_per_step']:.1f}"]
+             for r in rows])
 
 
 def scene_section(suite: Suite, names: list[str]) -> Section:

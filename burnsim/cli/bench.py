@@ -180,16 +180,11 @@ def bench_integrators(
 def bench_particles() -> None:
     """ms per particle step with eq. (2) onto a 17x17x2 lattice: exact and binned."""
     from burnsim import bench
+    from burnsim.bench.suite import heat_rows, heat_table
 
-    rows = []
-    for count in (500, 2_000, 10_000):
-        exact_ms, _ = bench.particle_heat_timing(count, binned=False)
-        binned_ms, error = bench.particle_heat_timing(count, binned=True)
-        rows.append([str(count), f"{exact_ms:.2f}", f"{binned_ms:.2f}", f"{100 * error:.2f}%"])
     typer.echo("particles moved, cooled and heating a 17x17x2 lattice (eq. 2), dmin = 0.01 m; "
                "binned: exact within 6 cm, 3 cm cubes beyond")
-    typer.echo(bench.format_table(["particles", "exact ms/step", "binned ms/step",
-                                   "binned max error"], rows))
+    typer.echo(bench.format_table(*heat_table(heat_rows([500, 2_000, 10_000]))))
 
 
 @bench_app.command("materials", short_help="each scene's sheet clamped, corner-held, hung and "
@@ -204,33 +199,19 @@ def bench_materials(
     along one edge, held by its four corners, hung by its top edge, and released to swing:
     its bending length against the real material's, and each integrator's swing error."""
     from burnsim import bench
+    from burnsim.bench.suite import material_swing_table, material_table
 
     chosen = lattice_scenes(names, "bends")
-    rows = [[r["experiment"], f"{1e3 * r['areal_density']:.0f}",
-             f"{r['bending_stiffness']:.3g}", f"{1e3 * r['thickness']:.2f}",
-             f"{100 * r['bending_length']:.2f}",
-             f"{100 * r['real_low']:.1f}-{100 * r['real_high']:.1f}",
-             f"{100 * r['tip_droop_share']:.0f}", f"{100 * r['corner_sag']:.2f}",
-             f"{100 * r['hung_stretch']:.2f}", f"{r['inverted']:.0f}", r["real_source"]]
-            for r in bench.material_rows(chosen)]
+    table = material_table(bench.material_rows(chosen))
     typer.echo("no fire, 6 s under gravity: c from a Peirce strip of twice the real bending "
                "length; the 0.3 m sheet clamped (tip droop), corner-held (centre sag) and hung "
                "by its top edge (largest spring strain)")
-    typer.echo(bench.format_table(
-        ["experiment", "q [g/m^2]", "B [N m]", "t [mm]", "c [cm]", "real c [cm]",
-         "droop [%]", "corner sag [cm]", "hung strain [%]", "inverted", "real material"],
-        rows))
+    typer.echo(bench.format_table(*table))
     if not swing:
         return
     typer.echo("\nswing: held along one edge, released flat, at the scene's dt; error: largest "
                "vertex distance from the scene's own scheme at 8x its substeps, over the side")
-    typer.echo(bench.format_table(
-        ["experiment", "scheme", "error 0.5 s [%]", "error 1 s [%]", "energy lost [mJ]",
-         "reference's [mJ]", "ms/step"],
-        [[r["experiment"], r["scheme"], f"{100 * r['error_0.5']:.3g}",
-          f"{100 * r['error_1']:.3g}", f"{1e3 * r['energy_lost']:.3g}",
-          f"{1e3 * r['reference_energy_lost']:.3g}", f"{r['ms_per_step']:.1f}"]
-         for r in bench.swing_rows(chosen)]))
+    typer.echo(bench.format_table(*material_swing_table(bench.swing_rows(chosen))))
 
 
 @bench_app.command("swing", short_help="how each scheme keeps an undamped swinging sheet's "
@@ -245,18 +226,14 @@ def bench_swing(
     largest energy gain and loss over the swing's largest drop of potential energy, couples
     turned over, substeps and ms per step (the solver candidates' table)."""
     from burnsim import bench
+    from burnsim.bench.suite import swing_table
 
     if not 0 < seconds <= 60:
         raise fail(f"--seconds = {seconds}: allowed range is (0, 60]")
     rows = bench.swing_energy_rows(lattice_scenes(names, "swings"), seconds)
     typer.echo(f"undamped, held along one edge, released flat, {seconds:g} s at the scene's dt; "
                "energy change over the swing's largest drop of potential energy")
-    typer.echo(bench.markdown_table(
-        ["experiment", "scheme", "largest gain", "largest loss", "inverted", "substeps",
-         "ms/step"],
-        [[r["experiment"], r["scheme"]] + ([r["note"], "-", "-", "-", "-"] if "note" in r else [
-            f"{100 * r['gain']:.2f}%", f"{100 * r['loss']:.2f}%", f"{r['inverted']:.0f}",
-            str(r["substeps"]), f"{r['ms_per_step']:.1f}"]) for r in rows]))
+    typer.echo(bench.markdown_table(*swing_table(rows)))
 
 
 @bench_app.command("stretch", short_help="a scene on its lattice and with its material's "

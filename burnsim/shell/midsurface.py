@@ -331,16 +331,21 @@ def _part_touching(x, v, inverse_mass, pairs, distance, rate):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _stop_on_ground(v, i, friction_static, friction_kinetic):
+    """The ground stops couple ``i``'s fall, with its friction on what it stopped
+    (:mod:`burnsim.shell.ground`)."""
+    stopped = max(-v[i, 2], 0.0)
+    v[i, 2] += stopped
+    v[i, 0], v[i, 1] = friction(v[i, 0], v[i, 1], stopped, friction_static, friction_kinetic)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _rest_on_ground(x, v, inverse_mass, ground, friction_static, friction_kinetic):
-    """A couple lying on the ground stops moving into it before it drifts, with the
-    ground's friction on what it stopped (:mod:`burnsim.shell.ground`): resting contact at
-    velocity level, so a held sheet does not creep."""
+    """A couple lying on the ground stops moving into it before it drifts: resting contact
+    at velocity level, so a held sheet does not creep."""
     for i in range(x.shape[0]):
-        if inverse_mass[i] > 0.0 and x[i, 2] <= ground and v[i, 2] < 0.0:
-            stopped = -v[i, 2]
-            v[i, 2] = 0.0
-            v[i, 0], v[i, 1] = friction(v[i, 0], v[i, 1], stopped, friction_static,
-                                        friction_kinetic)
+        if inverse_mass[i] > 0.0 and x[i, 2] <= ground:
+            _stop_on_ground(v, i, friction_static, friction_kinetic)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
@@ -372,10 +377,7 @@ def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, trip
                 x[i, axis] += h * v[i, axis]
             if inverse_mass[i] > 0.0 and x[i, 2] < ground:
                 x[i, 2] = ground
-                stopped = max(-v[i, 2], 0.0)
-                v[i, 2] += stopped
-                v[i, 0], v[i, 1] = friction(v[i, 0], v[i, 1], stopped, friction_static,
-                                            friction_kinetic)
+                _stop_on_ground(v, i, friction_static, friction_kinetic)
         _forces(x, v, external, wind, triples, triple_stiffness, targets, cells,
                 twist_stiffness, springs, rest, stiffness, slack, force)
         for i in range(x.shape[0]):

@@ -46,10 +46,10 @@ class Control:
     """The outer forces of one step.
 
     Attributes:
-        external: (V, 3) float64 [N] gravity, buoyancy and wind (eq. 11 without damping).
-        drag: (V, 3, 3) float64 [kg/s] their velocity derivative ``-dF/dv`` (the wind's
-            drag), or None where there is none.
-        wind_force: (V, 3) float64 [N], the wind's part of ``external``, or None.
+        external: (V, 3) float64 [N] gravity and buoyancy (eq. 11 without damping and wind).
+        drag: (V, 3, 3) float64 [kg/s] the wind's velocity derivative ``-dF/dv`` at the
+            step's start, or None where there is none.
+        wind_force: (V, 3) float64 [N], the wind at the step's start, or None.
         wind: (3,) float64 [m/s], the step's wind (gusts and all), or None: a solver that
             takes the wind at its substeps' own shape uses it in place of ``wind_force``.
     """
@@ -58,6 +58,11 @@ class Control:
     drag: np.ndarray | None = None
     wind_force: np.ndarray | None = None
     wind: np.ndarray | None = None
+
+    @property
+    def outer(self) -> np.ndarray:
+        """(V, 3) [N] every outer force at the step's start, the wind's included."""
+        return self.external if self.wind_force is None else self.external + self.wind_force
 
 
 @dataclass
@@ -115,7 +120,7 @@ class Solver:
             state_out.positions[...] = state_in.positions
             state_out.velocities[...] = state_in.velocities
         self._advance(state_out.positions, state_out.velocities,
-                      dynamics(self.lattice, state_in, control, contacts), control.external,
+                      dynamics(self.lattice, state_in, control, contacts), control.outer,
                       dt)
 
     def check(self, dt: float) -> None:
@@ -247,9 +252,7 @@ class MidSurfaceSolver(SubsteppedSolver):
         x, v = self._with_anchors(moving), self._with_anchors(v, 0.0)
         inverse = self._with_anchors(np.where(self.held, 0.0, 1.0 / mass))
         stiffness, rest, slack, triple_stiffness, twist = self._weighted(state_in)
-        outer = (control.external if control.wind_force is None
-                 else control.external - control.wind_force)
-        external = outer.reshape(2, couples, 3).sum(axis=0)
+        external = control.external.reshape(2, couples, 3).sum(axis=0)
         wind = wind_arrays(lattice, inverse, control.wind, physics.wind_pressure)
         omega = frequency_bound(
             force_rows(mid, x, rest, stiffness, slack, triple_stiffness, twist), inverse)

@@ -18,8 +18,9 @@ from burnsim.shell.state import LatticeState
 
 
 def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float) -> Control:
-    """Gravity, buoyancy and wind (eq. 11 without damping, which the solvers treat) (V, 3)
-    [N], and the wind's drag ``-dF/dv`` (V, 3, 3) [kg/s] (None without wind)."""
+    """Gravity and buoyancy (eq. 11 without damping, which the solvers treat) (V, 3) [N],
+    and apart from them the wind at the step's start, its drag ``-dF/dv`` (V, 3, 3) [kg/s]
+    and the step's wind velocity (None without wind)."""
     physics = lattice.physics
     total = forces.gravity_force(ls.mass, physics.gravity)
     if physics.buoyancy > 0:
@@ -31,7 +32,7 @@ def outer_forces(lattice: LatticeModel, ls: LatticeState, time: float, dt: float
     blowing = physics.wind * gust
     wind, drag = forces.wind_force(ls.positions, ls.velocities, lattice.vertex_area, blowing,
                                    physics.wind_pressure)
-    return Control(total + wind, drag, wind, blowing)
+    return Control(total, drag, wind, blowing)
 
 
 def rotations(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, np.ndarray]:
