@@ -8,14 +8,15 @@ import numpy as np
 import pytest
 
 from burnsim.bench.materials import sheet_config
-from burnsim.config.files import validate
+from burnsim.config.files import load_experiment, validate
 from burnsim.run.cases import lattice_config, lattice_scene
 from burnsim.run.metrics import evaluate
 from burnsim.run.model import build_model, lattice_solver
 from burnsim.run.state import initial_state
 from burnsim.run.step import step
+from burnsim.shell.frequency import frequency_bound
 from burnsim.shell.lattice import bending_stiffness
-from burnsim.shell.midsurface import bending_energy, force_rows, frequency_bound, shell_forces
+from burnsim.shell.midsurface import bending_energy, shell_forces
 from burnsim.shell.solvers import make_solver
 from burnsim.shell.step import step_lattice
 from tests.test_shell import circle_curvature
@@ -68,10 +69,9 @@ def test_the_shell_forces_are_minus_the_gradient_of_its_energy():
     assert np.abs(force - numeric).max() <= 1e-5 * np.abs(force).max()
 
 
-def test_the_frequency_bound_is_above_the_highest_frequency():
-    """Gershgorin's bound of the forces' stiffness against the largest eigenvalue of
-    ``M^-1 K``, ``K`` the forces' Jacobian by finite differences, at a strained state."""
-    solver, ls, x = bent_sheet()
+def highest_frequency(solver, ls, x) -> float:
+    """The largest ``sqrt(|eigenvalue|)`` of ``M^-1 K`` [rad/s] over the free couples,
+    ``K`` the forces' Jacobian at ``x`` by finite differences."""
     _, base = energy_and_forces(solver, ls, x)
     size = x.size
     jacobian = np.zeros((size, size))
@@ -84,13 +84,37 @@ def test_the_frequency_bound_is_above_the_highest_frequency():
     mass = ls.mass.reshape(2, -1).sum(axis=0)
     dofs = np.repeat(free, 3)
     scaled = jacobian[np.ix_(dofs, dofs)] / np.repeat(mass[free], 3)[:, None]
-    highest = np.sqrt(np.abs(np.linalg.eigvals(scaled)).max())
+    return float(np.sqrt(np.abs(np.linalg.eigvals(scaled)).max()))
+
+
+def bound_of(solver, ls, x) -> float:
+    mass = ls.mass.reshape(2, -1).sum(axis=0)
     stiffness, rest, slack, triples, twist = solver._weighted(ls)
-    rows = force_rows(solver.mid, solver._with_anchors(x), rest, stiffness, slack, triples,
-                      twist)
-    bound = frequency_bound(rows, solver._with_anchors(np.where(solver.held, 0.0, 1 / mass)))
-    assert highest <= bound
-    assert bound < 4 * highest  # and not so loose that it wastes substeps
+    return frequency_bound(solver.mid, solver._with_anchors(x), rest, stiffness, slack,
+                           triples, twist,
+                           solver._with_anchors(np.where(solver.held, 0.0, 1 / mass)))
+
+
+@pytest.mark.parametrize("seed", [2, 3, 4])
+def test_the_frequency_bound_is_above_the_highest_frequency(seed):
+    """The bound against the largest eigenvalue of ``M^-1 K`` at a strained, bent state with
+    burnt-down weights (slack springs among them): above it, and within 1.5 of it."""
+    solver, ls, x = bent_sheet(seed=seed)
+    highest, bound = highest_frequency(solver, ls, x), bound_of(solver, ls, x)
+    assert highest <= bound < 1.5 * highest
+
+
+@pytest.mark.parametrize("name", ["paper", "cloth"])
+def test_the_frequency_bound_of_a_scene_sheet_wastes_few_substeps(name):
+    """On the scene's own sheet at rest (corners a quarter of a couple's mass, a held edge
+    for the cloth), the bound is within 10% of the highest frequency: Gershgorin's row
+    sums, 2 k per spring at each end, were 15-41% above it (the substeps it costs)."""
+    model, state, _ = lattice_scene(load_experiment(name, ["lattice.nx=8", "lattice.ny=8"]))
+    solver = make_solver(model.lattice)
+    ls = state.lattice
+    x = ls.positions.reshape(2, -1, 3).mean(axis=0)
+    highest, bound = highest_frequency(solver, ls, x), bound_of(solver, ls, x)
+    assert highest <= bound < 1.1 * highest
 
 
 def swing(name: str, seconds: float):

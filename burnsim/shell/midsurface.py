@@ -28,13 +28,13 @@ Energies, with ``B`` [N m] the bending and ``S`` [N/m] the stretch stiffness of 
 
 Each step is ``n`` substeps ``h`` of velocity Verlet (symplectic: it neither pumps nor
 damps a swing), with the air's damping implicit at each half kick (``v / (1 + h c /
-m)``) and the wind's drag following the velocity, ``F = F0 - D (v - v0)``. Before each
-drift the couples that may touch get the speed apart that opens them to ``d`` within a
-step, and after it the couples are kept above the ground (inelastic: no bounce). The
-substep keeps ``h omega < 2 fraction``, ``omega`` the Gershgorin bound of the forces'
-stiffness at the step's start (:func:`frequency_bound`), which holds at every state (the
-bending operator is constant, a spring's block is at most ``k max(1, l0 / l - 1)``, a
-slack one's ``k``), and the drag rate ``D / m``.
+m)``) and the wind taken at each substep's shape and velocity. Before each drift the
+couples that may touch get the speed apart that opens them to ``d`` within a step, and
+after it the couples are kept above the ground (inelastic: no bounce). The substep keeps
+``h omega < 2 fraction``, ``omega`` a bound of the forces' highest frequency at the step's
+start that holds at every state (:func:`burnsim.shell.frequency.frequency_bound`: the
+bending operator is constant, a spring's Hessian block is bounded by its absolute value, a
+slack one's by ``k``), and the wind's drag rate.
 """
 
 from __future__ import annotations
@@ -170,37 +170,6 @@ def build_midsurface(lattice: LatticeModel, bending: float, stretch: float,
         triple_stiffness=triple_stiffness, spacing2=along**2,
         cells=cells.astype(np.int64), cell_springs=cell_springs,
         twist_stiffness=2.0 * bending / (ax * ay), anchors=anchors)
-
-
-def force_rows(mid: MidSurface, x: np.ndarray, rest: np.ndarray, stiffness: np.ndarray,
-               slack: np.ndarray, triple_stiffness: np.ndarray,
-               twist_stiffness: np.ndarray) -> np.ndarray:
-    """The Gershgorin row sums (C,) [N/m] of the forces' stiffness at positions ``x`` (C, 3)
-    [m] (:func:`frequency_bound`), springs of ``rest`` (E,) [m] and ``stiffness`` (E,)
-    [N/m] (``slack`` ones pull only: no compression, a block of norm k),
-    ``triple_stiffness`` (T,) and ``twist_stiffness`` (Q,) [N/m] as weighted now."""
-    rows = np.zeros(len(x))
-    length = np.linalg.norm(x[mid.springs[:, 1]] - x[mid.springs[:, 0]], axis=1)
-    compressed = np.where(slack, 1.0, rest / np.maximum(length, 1e-300) - 1.0)
-    block = stiffness * np.maximum(1.0, compressed)
-    np.add.at(rows, mid.springs[:, 0], 2.0 * block)
-    np.add.at(rows, mid.springs[:, 1], 2.0 * block)
-    np.add.at(rows, mid.triples[:, 0], 4.0 * triple_stiffness)
-    np.add.at(rows, mid.triples[:, 1], 8.0 * triple_stiffness)
-    np.add.at(rows, mid.triples[:, 2], 4.0 * triple_stiffness)
-    for corner in range(4):
-        np.add.at(rows, mid.cells[:, corner], 4.0 * twist_stiffness)
-    return rows
-
-
-def frequency_bound(rows: np.ndarray, inverse_mass: np.ndarray) -> float:
-    """An upper bound [rad/s] of the highest angular frequency of the forces (module
-    docstring), ``sqrt(max_c rows_c / m_c)`` over the free couples, from the Gershgorin
-    row sums ``rows`` (C,) [N/m] (:func:`force_rows`: a triple's ends 4 k_b and its middle
-    8 k_b, a twist cell's corners 4 k_t, a spring's ends 2 k max(1, l0 / l - 1), the norm
-    of its block ``k (e e^T + (1 - l0 / l)(I - e e^T))``) and ``inverse_mass`` (C,)
-    [1/kg]."""
-    return float(np.sqrt((rows * inverse_mass).max(initial=0.0)))
 
 
 def bending_energy(x: np.ndarray, mid: MidSurface, triple_stiffness: np.ndarray,

@@ -19,6 +19,7 @@ import numpy as np
 
 from burnsim.errors import BurnsimError
 from burnsim.shell.burnout import LIVE_SPRING, material_share
+from burnsim.shell.frequency import frequency_bound
 from burnsim.shell.geometry import sheet_normals
 from burnsim.shell.implicit import BackwardEuler
 from burnsim.shell.integrators import (
@@ -32,8 +33,6 @@ from burnsim.shell.lattice import LatticeModel
 from burnsim.shell.midsurface import (
     bending_energy,
     build_midsurface,
-    force_rows,
-    frequency_bound,
     midsurface_substeps,
     wind_arrays,
     wind_rate,
@@ -226,11 +225,11 @@ class MidSurfaceSolver(SubsteppedSolver):
         rest_mid = lattice.rest.reshape(2, couples, 3).mean(axis=0)
         rest = 0.5 * (lattice.rest_length[mid.bottom_spring]
                       + lattice.rest_length[mid.top_spring])
-        rows = force_rows(mid, self._with_anchors(rest_mid), rest, mid.stiffness,
-                          np.zeros(len(rest), bool), mid.triple_stiffness,
-                          np.full(len(mid.cells), mid.twist_stiffness))
         needed = self.needed_substeps(frequency_bound(
-            rows, self._with_anchors(np.where(self.held, 0.0, 1.0 / lightest))), dt)
+            mid, self._with_anchors(rest_mid), rest, mid.stiffness,
+            np.zeros(len(rest), bool), mid.triple_stiffness,
+            np.full(len(mid.cells), mid.twist_stiffness),
+            self._with_anchors(np.where(self.held, 0.0, 1.0 / lightest))), dt)
         if self.fixed is None and needed > self.most:
             raise SubstepError(
                 f"integrator: this sheet needs {needed} midsurface substeps per step once "
@@ -254,8 +253,8 @@ class MidSurfaceSolver(SubsteppedSolver):
         stiffness, rest, slack, triple_stiffness, twist = self._weighted(state_in)
         external = control.external.reshape(2, couples, 3).sum(axis=0)
         wind = wind_arrays(lattice, inverse, control.wind, physics.wind_pressure)
-        omega = frequency_bound(
-            force_rows(mid, x, rest, stiffness, slack, triple_stiffness, twist), inverse)
+        omega = frequency_bound(mid, x, rest, stiffness, slack, triple_stiffness, twist,
+                                inverse)
         if control.wind is not None:
             omega = max(omega, wind_rate(lattice, control.wind, v[:couples], inverse))
         self.substeps = self.fixed or min(self.most, self.needed_substeps(omega, dt))
