@@ -103,12 +103,38 @@ def test_the_swing_bench_tables_every_scheme_and_refuses_a_bad_duration():
     assert done.exit_code == 0, done.output
     rows = [line.split("|")[1:-1] for line in done.stdout.splitlines()
             if line.startswith("| hard-paper")]
-    assert [r[1].strip() for r in rows] == ["symplectic", "implicit", "midsurface"]
+    assert [r[2].strip() for r in rows] == ["symplectic", "implicit", "midsurface"]
     midsurface = rows[2]
-    assert float(midsurface[2].strip(" %")) < 0.5  # no energy gained
-    assert midsurface[4].strip() == "0"  # no couple turned over
+    assert midsurface[1].strip() == "17^2"  # the scene's own lattice
+    assert float(midsurface[3].strip(" %")) < 0.5  # no energy gained
+    assert midsurface[5].strip() == "0"  # no couple turned over
+    assert midsurface[6].strip() == "0"  # nor through the sheet
     refused = CliRunner().invoke(app, ["bench", "swing", "--seconds", "0"])
     assert refused.exit_code == 2 and "--seconds = 0.0: allowed range is (0, 60]" in (
         refused.stderr)
     flat = CliRunner().invoke(app, ["bench", "swing", "spread-circle"])
     assert flat.exit_code == 2 and "a flat sheet" in flat.stderr
+
+
+def test_the_swing_bench_swings_one_scheme_on_a_lattice_of_its_own():
+    done = CliRunner().invoke(app, ["bench", "swing", "cloth", "--seconds", "0.5",
+                                    "--lattice", "8", "--scheme", "midsurface"])
+    assert done.exit_code == 0, done.output
+    rows = [line.split("|")[1:-1] for line in done.stdout.splitlines()
+            if line.startswith("| cloth")]
+    assert [(r[1].strip(), r[2].strip()) for r in rows] == [("9^2", "midsurface")]
+
+
+def test_the_lattice_bench_runs_a_scene_on_each_lattice_and_gives_the_change():
+    """Cloth held by its corners, 1 s on 5^2 and 9^2 couples: it sags on both, turns no
+    couple over, does not pass through itself, and each change is the rows' own."""
+    coarse, fine = bench.lattice_rows(["cloth"], [4, 8], seconds=1.0)
+    assert (coarse["lattice"], fine["lattice"]) == (5, 9)
+    assert coarse["mean_height"] < 0 and fine["mean_height"] < 0
+    assert fine["change_mean_height"] == pytest.approx(
+        (fine["mean_height"] - coarse["mean_height"]) / abs(fine["mean_height"]))
+    assert "change_lift" not in coarse
+    assert fine["inverted"] == 0 and fine["crossings"] == 0
+    refused = CliRunner().invoke(app, ["bench", "lattice", "cloth", "--lattice", "1"])
+    assert refused.exit_code == 2 and "--lattice = 1: allowed range is [2, 256]" in (
+        refused.stderr)

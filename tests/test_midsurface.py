@@ -156,6 +156,20 @@ def test_an_undamped_swing_keeps_its_energy_and_no_couple_turns_over(name):
     np.testing.assert_allclose(thickness, model.lattice.physics.thickness, rtol=1e-9)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["paper", "cloth", "hard-paper", "silk"])
+def test_a_swinging_sheet_with_its_self_contact_never_passes_through_itself(name):
+    """The same swing with the scene's self-contact, as ``burnsim bench swing`` runs it: no
+    edge of the mid-surface ever crosses a triangle of it (looked for every third of a
+    second; silk without its contact, at step_fraction 0.2, crossed itself in 38
+    places)."""
+    from burnsim.bench.swing import swing_energy
+
+    row = swing_energy(name, "midsurface", 10.0)
+    assert row["crossings"] == 0
+    assert row["inverted"] == 0
+
+
 def cantilever_droop(n: int, stiffness: float) -> tuple[float, float]:
     """A 0.3 m sheet of 50 g/m^2 held along its left edge, settled under gravity: its tip's
     droop [m] and ``q l^4 / (8 B)`` [m]."""

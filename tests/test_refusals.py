@@ -153,6 +153,15 @@ def test_bench_refuses_an_unwritable_report_before_it_runs():
             "--json /missing/dir/x.json: its folder /missing/dir does not exist")
 
 
+@pytest.mark.parametrize("args, needle", [
+    (["--lattice", "1"], "--lattice = 1: allowed range is [2, 256]"),
+    (["--scheme", "verlet"], "--scheme = verlet: allowed are symplectic, implicit, midsurface"),
+    (["--seconds", "0"], "--seconds = 0.0: allowed range is (0, 60]"),
+])
+def test_bench_swing_refuses_a_lattice_scheme_or_length_it_cannot_swing(args, needle):
+    refused(invoke("bench", "swing", "cloth", *args), needle)
+
+
 def test_bench_help_lists_every_suite_whole():
     shown = invoke("bench", "--help")
     words = " ".join(shown.stdout.split())

@@ -151,19 +151,20 @@ def swing_section(suite: Suite, names: list[str]) -> Section:
         f"Each lattice scene's sheet, undamped, held along one edge and released flat, "
         f"{suite.swing_seconds:g} s at the scene's dt with its self-contact: the largest gain "
         "and loss of energy over the swing's largest drop of potential energy, couples turned "
-        "over, substeps a step and ms per step (`burnsim bench swing`).",
+        "over, the most crossings of the mid-surface through itself (every third of a "
+        "second), substeps a step and ms per step (`burnsim bench swing`).",
         markdown_table(*swing_table(rows)), rows)
 
 
 def swing_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
     """The shell solvers' swing table: header and cells."""
-    return (["experiment", "scheme", "largest gain", "largest loss", "inverted", "substeps",
-             "ms/step"],
-            [[r["experiment"], r["scheme"]] + ([r["note"], "-", "-", "-", "-"] if "note" in r
-                                               else [f"{100 * r['gain']:.2f}%",
-                                                     f"{100 * r['loss']:.2f}%",
-                                                     f"{r['inverted']:.0f}", str(r["substeps"]),
-                                                     f"{r['ms_per_step']:.1f}"])
+    return (["experiment", "lattice", "scheme", "largest gain", "largest loss", "inverted",
+             "crossings", "substeps", "ms/step"],
+            [[r["experiment"], f"{r['lattice']}^2" if "lattice" in r else "-", r["scheme"]]
+             + ([r["note"], "-", "-", "-", "-", "-"] if "note" in r
+                else [f"{100 * r['gain']:.2f}%", f"{100 * r['loss']:.2f}%",
+                      f"{r['inverted']:.0f}", str(r["crossings"]), str(r["substeps"]),
+                      f"{r['ms_per_step']:.1f}"])
              for r in rows])
 
 

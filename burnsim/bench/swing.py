@@ -5,8 +5,10 @@ Each scene's sheet, undamped, held along one edge and released flat under gravit
 stepped for a while at the scene's ``dt`` by each scheme: the largest gain and the largest
 loss of its mechanical energy over the swing's energy (the largest drop of its weight's
 potential energy: what an undamped swing turns into motion, and a damped one would too,
-had it not lost it), the most couples turned over, the substeps of its last step and ms
-per step. Each scheme is measured by
+had it not lost it), the most couples turned over, the most crossings of its mid-surface
+with itself (an edge through a triangle, :func:`burnsim.shell.geometry.crossings`, every
+:data:`CROSSING_EVERY` steps), the substeps of its last step and ms per step. Each scheme
+is measured by
 the energy it conserves: the two-face lattice's springs, kinetic and gravity energy for the
 schemes that step both faces, the mid-surface shell's for ``midsurface``
 (:meth:`burnsim.shell.solvers.MidSurfaceSolver.energy`).
@@ -20,22 +22,29 @@ import numpy as np
 
 #: The schemes the suite swings (the explicit one is stable only far below these dt).
 SCHEMES = ("symplectic", "implicit", "midsurface")
+#: Steps between two looks for the mid-surface crossing itself [1] (a third of a second at
+#: 1/30 s: a fold through the sheet lasts longer than that).
+CROSSING_EVERY = 10
 
 
-def swing_energy(name: str, scheme: str, seconds: float) -> dict:
-    """One scheme's swing of ``name``'s sheet for ``seconds`` [s] (module docstring); a
-    scheme that goes non-finite or that the config refuses is a row saying so."""
+def swing_energy(name: str, scheme: str, seconds: float,
+                 lattice_cells: int | None = None) -> dict:
+    """One scheme's swing of ``name``'s sheet for ``seconds`` [s] (module docstring), on a
+    lattice of ``lattice_cells`` per side if given; a scheme that goes non-finite or that
+    the config refuses is a row saying so."""
     from burnsim.bench.materials import mechanical_energy, sheet_config
     from burnsim.errors import BurnsimError
     from burnsim.run.metrics import evaluate
     from burnsim.run.model import build_model, lattice_solver
     from burnsim.run.state import initial_state
     from burnsim.run.step import step
+    from burnsim.shell.geometry import crossings, mesh_edges, mid_triangles
     from burnsim.shell.solvers import dynamics
 
     row = {"experiment": name, "scheme": scheme}
     try:
-        config = sheet_config(name, ["left"], seconds, damping_rate=0.0, scheme=scheme)
+        config = sheet_config(name, ["left"], seconds, damping_rate=0.0, scheme=scheme,
+                              lattice_cells=lattice_cells)
         model = build_model(config, np.random.default_rng(0))
         state = initial_state(model)
         solver = lattice_solver(model)
@@ -54,9 +63,11 @@ def swing_energy(name: str, scheme: str, seconds: float) -> dict:
         return -float(np.sum(ls.mass * (ls.positions @ gravity)))
 
     level = weight(state.lattice)
-    values, drop, inverted, elapsed = [], [], 0.0, 0.0
+    triangles = mid_triangles(lattice.nx, lattice.ny)
+    edges = mesh_edges(triangles)
+    values, drop, inverted, crossed, elapsed = [], [], 0.0, 0, 0.0
     with np.errstate(all="ignore"):
-        for _ in range(config.total_steps):
+        for index in range(config.total_steps):
             began = time.perf_counter()
             step(model, state, solver)
             elapsed += time.perf_counter() - began
@@ -66,16 +77,23 @@ def swing_energy(name: str, scheme: str, seconds: float) -> dict:
             values.append(energy(ls))
             drop.append(level - weight(ls))
             inverted = max(inverted, evaluate(model, state)["inverted_couples"])
+            if index % CROSSING_EVERY == CROSSING_EVERY - 1:
+                mid = ls.positions.reshape(2, lattice.couples, 3).mean(axis=0)
+                crossed = max(crossed, len(crossings(mid, triangles, edges)))
     drift = (np.array(values) - start) / max(drop)
-    return {**row, "gain": float(max(drift.max(), 0.0)), "loss": float(max(-drift.min(), 0.0)),
-            "inverted": inverted, "substeps": solver.substeps,
+    return {**row, "lattice": lattice.nx + 1, "gain": float(max(drift.max(), 0.0)),
+            "loss": float(max(-drift.min(), 0.0)), "inverted": inverted,
+            "crossings": crossed, "substeps": solver.substeps,
             "ms_per_step": 1e3 * elapsed / config.total_steps}
 
 
 def swing_energy_rows(names: list[str], seconds: float = 10.0,
-                      schemes: tuple[str, ...] = SCHEMES) -> list[dict]:
-    """:func:`swing_energy` for every scene in ``names`` and scheme in ``schemes``, after a
-    short untimed swing per scheme that loads its kernels."""
+                      schemes: tuple[str, ...] = SCHEMES,
+                      lattice_cells: int | None = None) -> list[dict]:
+    """:func:`swing_energy` for every scene in ``names`` and scheme in ``schemes`` (on a
+    lattice of ``lattice_cells`` per side if given), after a short untimed swing per scheme
+    that loads its kernels."""
     for scheme in schemes:
         swing_energy(names[0], scheme, 0.1)
-    return [swing_energy(name, scheme, seconds) for name in names for scheme in schemes]
+    return [swing_energy(name, scheme, seconds, lattice_cells) for name in names
+            for scheme in schemes]

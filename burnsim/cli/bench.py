@@ -221,16 +221,62 @@ def bench_swing(
         help="experiments with a lattice (default: every one)")] = None,
     seconds: Annotated[float, typer.Option(
         "--seconds", help="how long each sheet swings [s], range (0, 60]")] = 10.0,
+    lattice: Annotated[int | None, typer.Option(
+        "--lattice", help="lattice cells per side, range [2, 256] (default: each scene's; 32 "
+                          "gives 33^2 couples)")]
+        = None,
+    schemes: Annotated[list[str] | None, typer.Option(
+        "--scheme", help="a scheme to swing, repeatable (default: symplectic, implicit and "
+                         "midsurface)")] = None,
 ) -> None:
     """Each scene's sheet, undamped, held along one edge and released flat: each scheme's
     largest energy gain and loss over the swing's largest drop of potential energy, couples
-    turned over, substeps and ms per step (the solver candidates' table)."""
+    turned over, crossings of the sheet through itself, substeps and ms per step (the
+    solver candidates' table)."""
     from burnsim import bench
     from burnsim.bench.suite import swing_table
+    from burnsim.bench.swing import SCHEMES
 
     if not 0 < seconds <= 60:
         raise fail(f"--seconds = {seconds}: allowed range is (0, 60]")
-    rows = bench.swing_energy_rows(lattice_scenes(names, "swings"), seconds)
+    if lattice is not None and not 2 <= lattice <= 256:
+        raise fail(f"--lattice = {lattice}: allowed range is [2, 256]")
+    known = SCHEMES
+    for scheme in schemes or ():
+        if scheme not in known:
+            raise fail(f"--scheme = {scheme}: allowed are {', '.join(known)}")
+    rows = bench.swing_energy_rows(lattice_scenes(names, "swings"), seconds,
+                                   tuple(schemes) if schemes else known, lattice)
     typer.echo(f"undamped, held along one edge, released flat, {seconds:g} s at the scene's dt; "
                "energy change over the swing's largest drop of potential energy")
     typer.echo(bench.markdown_table(*swing_table(rows)))
+
+
+@bench_app.command("lattice", short_help="each scene run whole on finer lattices: does its "
+                   "shape converge")
+def bench_lattice(
+    names: Annotated[list[str] | None, typer.Argument(
+        help="experiments with a lattice (default: every one)")] = None,
+    lattices: Annotated[list[int] | None, typer.Option(
+        "--lattice", help="lattice cells per side, repeatable, range [2, 256] (default: 16 "
+                          "and 32, 17^2 and 33^2 couples)")] = None,
+    seconds: Annotated[float | None, typer.Option(
+        "--seconds", help="how long each run is [s], range (0, 600] (default: the scene's "
+                          "duration)")] = None,
+) -> None:
+    """Each scene run whole, without a recording, on each lattice: its lift, out-of-plane,
+    mean height and burnt share at its end, and their change from the coarser lattice;
+    couples turned over, crossings of the sheet through itself, substeps and steps/s."""
+    from burnsim import bench
+    from burnsim.bench.lattice import lattice_rows, lattice_table
+
+    chosen = lattices or [16, 32]
+    for n in chosen:
+        if not 2 <= n <= 256:
+            raise fail(f"--lattice = {n}: allowed range is [2, 256]")
+    if seconds is not None and not 0 < seconds <= 600:
+        raise fail(f"--seconds = {seconds}: allowed range is (0, 600]")
+    rows = lattice_rows(lattice_scenes(names, "to refine"), chosen, seconds)
+    typer.echo("each scene run whole at its own settings, no recording; in brackets, the "
+               "change from the row before over this row's value")
+    typer.echo(bench.markdown_table(*lattice_table(rows)))
