@@ -51,3 +51,26 @@ def test_spring_strain_is_each_springs_stretch_over_its_rest_length(paper_run):
 def test_percentile95_is_numpys(size):
     values = np.random.default_rng(size).exponential(size=size)
     assert metrics.percentile95(values) == pytest.approx(np.percentile(values, 95), rel=1e-14)
+
+
+def test_sheet_crossings_count_a_fold_through_the_sheet_unless_it_is_burnt_through():
+    """Paper's 9^2 lattice folded at its middle column in a wave that passes through its left
+    half: crossings; the same fold once the folded half has burnt through: none (char may
+    pass through the sheet); flat: none."""
+    from burnsim.run.cases import lattice_scene
+
+    model, state, _ = lattice_scene(load_experiment("paper", ["lattice.nx=8",
+                                                              "lattice.ny=8"]))
+    lattice, ls = model.lattice, state.lattice
+    assert metrics.sheet_crossings(model, state) == 0
+    faces = ls.positions.reshape(2, lattice.couples, 3)
+    x = faces[..., 0]
+    side = x.max() - x.min()
+    middle = x.min() + side / 2
+    back = x > middle
+    faces[..., 0] = np.where(back, 2 * middle - x, x)
+    faces[..., 2] += np.where(back, 0.02 * np.sin(4 * np.pi * (x - middle) / side), 0.0)
+    assert metrics.sheet_crossings(model, state) > 0
+    burnt = back[0]
+    ls.couple_burnt_cells[burnt] = lattice.couple_cells[burnt]
+    assert metrics.sheet_crossings(model, state) == 0

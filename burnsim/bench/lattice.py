@@ -5,9 +5,9 @@ without a recording, and reports at its end what its shape is measured by
 (:mod:`burnsim.run.metrics`): the lift of the material still on the sheet, its largest
 displacement either way along the rest normal (out-of-plane), its mean height (a sag where
 negative) and the share of cells burnt; the most couples turned over at any frame, the
-crossings of its mid-surface through itself at its end
-(:func:`burnsim.shell.geometry.crossings`: no drawn sheet may pass through itself, though
-char burnt through may), the substeps of its last step and steps/s. Each row after the
+crossings of its live sheet through itself at its end
+(:func:`burnsim.run.metrics.sheet_crossings`: char burnt through may pass through the
+sheet), the substeps of its last step and steps/s. Each row after the
 first gives the change of each shape figure from the row before, over the finer lattice's
 value: a shape that has converged changes by little.
 """
@@ -25,9 +25,8 @@ def lattice_run(name: str, cells: int, seconds: float | None = None) -> dict:
     for ``seconds`` [s] if given, else its whole duration (module docstring)."""
     from burnsim.config.files import load_experiment
     from burnsim.errors import BurnsimError
+    from burnsim.run.metrics import sheet_crossings
     from burnsim.run.simulate import simulate
-    from burnsim.shell.burnout import LIVE_SPRING, material_share
-    from burnsim.shell.geometry import crossings, mesh_edges, mid_triangles
 
     row = {"experiment": name, "lattice": cells + 1}
     try:
@@ -39,17 +38,12 @@ def lattice_run(name: str, cells: int, seconds: float | None = None) -> dict:
         result = simulate(config)
     except BurnsimError as exc:
         return {**row, "note": str(exc).splitlines()[0]}
-    lattice, ls = result.model.lattice, result.state.lattice
-    triangles = mid_triangles(lattice.nx, lattice.ny)
-    mid = ls.positions.reshape(2, lattice.couples, 3).mean(axis=0)
-    share = material_share(ls.couple_burnt_cells, lattice.couple_cells)[:lattice.couples]
-    drawn = triangles[(share[triangles] >= LIVE_SPRING).all(axis=1)]
     final = result.final_metrics()
     # a scene beside Melek's baseline keeps its own sheet's out-of-plane as ours/...
     shape = {key: float(final.get(key, final.get(f"ours/{key}", np.nan))) for key in SHAPE}
     return {**row, **shape,
             "inverted": float(np.max(result.metrics["inverted_couples"])),
-            "crossings": len(crossings(mid, drawn, mesh_edges(drawn))),
+            "crossings": sheet_crossings(result.model, result.state),
             "substeps": result.solver.substeps,
             "steps_per_s": config.total_steps / result.wall_time,
             "seconds": config.total_steps * config.dt}
@@ -93,6 +87,6 @@ def lattice_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
             f"{100 * r['max_out_of_plane']:.2f}{change(r, 'max_out_of_plane')}",
             f"{100 * r['mean_height']:.2f}{change(r, 'mean_height')}",
             f"{100 * r['burnt_fraction']:.1f}{change(r, 'burnt_fraction')}",
-            f"{r['inverted']:.0f}", str(r["crossings"]), str(r["substeps"]),
+            f"{r['inverted']:.0f}", f"{r['crossings']:.0f}", str(r["substeps"]),
             f"{r['steps_per_s']:.2f}"])
     return header, cells

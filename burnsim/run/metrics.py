@@ -14,7 +14,7 @@ from burnsim.run.state import State
 from burnsim.shell import ffd
 from burnsim.shell.burnout import LIVE_SPRING, material_share
 from burnsim.shell.forces import spring_strain
-from burnsim.shell.geometry import sheet_normals
+from burnsim.shell.geometry import crossings, mesh_edges, mid_triangles, sheet_normals
 from burnsim.shell.lattice import LatticeModel
 from burnsim.shell.state import LatticeState
 
@@ -253,6 +253,22 @@ def inverted_couples(model: Model, state: State) -> float:
     counted = free & live & defined
     turned = np.einsum("ijk,ijk->ij", top - bottom, normal) <= 0.0
     return float(np.count_nonzero(turned & counted))
+
+
+def sheet_crossings(model: Model, state: State) -> float:
+    """Crossings of the live sheet through itself [1]: edges of the mesh of the lattice's
+    mid-surface (the couples' midpoints, two triangles a cell) through a triangle of it that
+    shares no couple with the edge (:func:`burnsim.shell.geometry.crossings`), over the
+    triangles whose couples all keep at least LIVE_SPRING of their material (char burnt
+    through may pass through the sheet, as ash would). A sheet of paper or cloth never
+    passes through itself; a pass over every edge and triangle, so it is not among the
+    metrics of every step."""
+    lattice, ls = model.lattice, state.lattice
+    triangles = mid_triangles(lattice.nx, lattice.ny)
+    mid = ls.positions.reshape(2, lattice.couples, 3).mean(axis=0)
+    share = material_share(ls.couple_burnt_cells, lattice.couple_cells)[:lattice.couples]
+    live = triangles[(share[triangles] >= LIVE_SPRING).all(axis=1)]
+    return float(len(crossings(mid, live, mesh_edges(live))))
 
 
 def particle_count(model: Model, state: State) -> float:
