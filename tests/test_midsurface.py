@@ -108,7 +108,8 @@ def test_the_frequency_bound_is_above_the_highest_frequency(seed):
 def test_the_frequency_bound_of_a_scene_sheet_wastes_few_substeps(name):
     """On the scene's own sheet at rest (corners a quarter of a couple's mass, a held edge
     for the cloth), the bound is within 10% of the highest frequency: Gershgorin's row
-    sums, 2 k per spring at each end, were 15-41% above it (the substeps it costs)."""
+    sums, 2 k per spring at each end, were 10-41% above it on 17^2 (hard-paper 10%, paper
+    38%, cloth 41%): substeps spent for nothing."""
     model, state, _ = lattice_scene(load_experiment(name, ["lattice.nx=8", "lattice.ny=8"]))
     solver = make_solver(model.lattice)
     ls = state.lattice
