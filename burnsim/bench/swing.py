@@ -6,7 +6,7 @@ stepped for a while at the scene's ``dt`` by each scheme: the largest gain and t
 loss of its mechanical energy over the swing's energy (the largest drop of its weight's
 potential energy: what an undamped swing turns into motion, and a damped one would too,
 had it not lost it), the most couples turned over, the most crossings of its mid-surface
-with itself (an edge through a triangle, :func:`burnsim.shell.geometry.crossings`, every
+with itself (an edge through a triangle, :func:`burnsim.run.metrics.sheet_crossings`, every
 :data:`CROSSING_EVERY` steps), the substeps of its last step and ms per step. Each scheme
 is measured by
 the energy it conserves: the two-face lattice's springs, kinetic and gravity energy for the
@@ -34,11 +34,10 @@ def swing_energy(name: str, scheme: str, seconds: float,
     the config refuses is a row saying so."""
     from burnsim.bench.materials import mechanical_energy, sheet_config
     from burnsim.errors import BurnsimError
-    from burnsim.run.metrics import evaluate
+    from burnsim.run.metrics import evaluate, sheet_crossings
     from burnsim.run.model import build_model, lattice_solver
     from burnsim.run.state import initial_state
     from burnsim.run.step import step
-    from burnsim.shell.geometry import crossings, mesh_edges, mid_triangles
     from burnsim.shell.solvers import dynamics
 
     row = {"experiment": name, "scheme": scheme}
@@ -63,8 +62,6 @@ def swing_energy(name: str, scheme: str, seconds: float,
         return -float(np.sum(ls.mass * (ls.positions @ gravity)))
 
     level = weight(state.lattice)
-    triangles = mid_triangles(lattice.nx, lattice.ny)
-    edges = mesh_edges(triangles)
     values, drop, inverted, crossed, elapsed = [], [], 0.0, 0, 0.0
     with np.errstate(all="ignore"):
         for index in range(config.total_steps):
@@ -78,8 +75,7 @@ def swing_energy(name: str, scheme: str, seconds: float,
             drop.append(level - weight(ls))
             inverted = max(inverted, evaluate(model, state)["inverted_couples"])
             if index % CROSSING_EVERY == CROSSING_EVERY - 1:
-                mid = ls.positions.reshape(2, lattice.couples, 3).mean(axis=0)
-                crossed = max(crossed, len(crossings(mid, triangles, edges)))
+                crossed = max(crossed, int(sheet_crossings(model, state)))
     drift = (np.array(values) - start) / max(drop)
     return {**row, "lattice": lattice.nx + 1, "gain": float(max(drift.max(), 0.0)),
             "loss": float(max(-drift.min(), 0.0)), "inverted": inverted,
