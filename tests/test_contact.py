@@ -41,7 +41,7 @@ def roll(self_contact):
     solver = make_solver(lattice)
     for step in range(90):
         solver.step(ls, ls, Control(np.zeros_like(ls.positions)),
-                    touching_candidates(lattice, ls), config.dt)
+                    touching_candidates(lattice, ls, config.dt), config.dt)
         if step % 10 == 9:
             found.append(len(crossings(midpoints(lattice, ls), triangles, edges)))
     return found, lattice, ls
@@ -115,6 +115,46 @@ def test_candidates_leave_out_neighbours_on_the_sheet():
     assert sorted(map(tuple, pairs.tolist())) == [(0, 2), (1, 2)]
 
 
+def test_candidates_reach_as_far_out_as_the_sheet_moves_in_the_step():
+    """Couples 0 and 1 ten contact distances apart (and far apart at rest) are a pair that
+    may touch within the step once two couples of the sheet close that far in it at the
+    speeds they have (twice over, for room to speed up), and not before."""
+    distance, dt = 0.01, 0.03
+    rest = np.array([[0.0, 0, 0], [1.0, 0, 0], [2.0, 0, 0]])
+    mid = np.array([[0.0, 0, 0], [0.1, 0, 0], [2.0, 0, 0]])
+    assert len(contact.candidate_pairs(mid, rest, distance)) == 0  # beyond reach, no speeds
+    gap = 0.1 - contact.REACH * distance  # to close, beyond reach
+    for speed, found in ((1.02 * gap / (contact.SWEEP * dt), True),
+                         (0.98 * gap / (contact.SWEEP * dt), False)):
+        # couple 2 at rest, 0 and 1 moving together at +- speed / 2 off the mean... the
+        # widest speed off the mean is what counts, the pair's closing at twice it
+        velocity = np.array([[speed / 2, 0, 0], [-speed / 2, 0, 0], [0.0, 0, 0]])
+        pairs = contact.candidate_pairs(mid, rest, distance, velocity, dt)
+        assert ([0, 1] in pairs.tolist()) == found, speed
+
+
+def test_the_midsurface_scheme_steps_a_fast_pair_in_rounds_of_a_reach_each():
+    """Each round of substeps takes the pairs within reach at its start, so many rounds
+    that no pair closes more than ``(REACH - 1) d`` in one: a pair closing at 3 m/s over a
+    1/30 s step, 10 cm, at a 1 cm contact distance takes 10 rounds; at rest, one."""
+    from burnsim.shell.solvers import Contacts
+
+    config = lattice_config(n=4, scheme="midsurface", self_contact=0.75)
+    model, _, _ = lattice_scene(config)
+    solver = make_solver(model.lattice)
+    solver.substeps = 100
+    v = np.zeros((model.lattice.couples, 3))
+    contacts = Contacts(np.array([[0, 24]]), 0.01)
+    assert solver._contact_rounds(v, contacts, 1 / 30) == (1, pytest.approx(0.02))
+    v[0, 0], v[24, 0] = 1.5, -1.5
+    assert solver._contact_rounds(v, contacts, 1 / 30)[0] == 10
+    assert contact.fastest_closing(v, contacts.pairs) == pytest.approx(3.0)
+    x = np.zeros((25, 3))
+    x[24, 0] = 0.015
+    assert len(contact.pairs_within(x, contacts.pairs, 0.02)) == 1
+    assert len(contact.pairs_within(x, contacts.pairs, 0.015)) == 0
+
+
 def test_self_contact_needs_the_symplectic_scheme():
     raw = lattice_config(n=4).model_dump(exclude_none=True)
     raw["lattice"]["self_contact"] = 0.75
@@ -125,3 +165,29 @@ def test_self_contact_needs_the_symplectic_scheme():
     raw["lattice"]["self_contact"] = 0.5
     with pytest.raises(Exception, match="self_contact"):
         validate(raw, "test")
+
+
+def test_a_sheet_thrown_farther_in_a_step_than_its_contact_reach_does_not_pass_through_itself():
+    """The curtain from rest in a 5 m/s wind: the gust throws its hem up and over at up to
+    6 m/s, 20 cm a step, several times the reach (twice the contact distance) within which
+    the pairs that may touch are found. Found within that reach alone, they missed the fold
+    (64 crossings at 0.4 s, kept by the contact from then on); found where they come
+    within it at their speeds within the step, the sheet never crosses itself."""
+    from burnsim.config.files import load_experiment
+    from burnsim.run.metrics import sheet_crossings
+    from burnsim.run.model import build_model, lattice_solver
+    from burnsim.run.state import initial_state
+    from burnsim.run.step import step
+
+    config = load_experiment("curtain", ["sheet.cells=32", "environment.wind.velocity=[0, 0, 5]",
+                                         "lattice.self_contact=0.75"], steps=24)
+    model = build_model(config, np.random.default_rng(config.seed))
+    state, solver = initial_state(model), lattice_solver(model)
+    lattice = model.lattice
+    fastest = 0.0
+    for _ in range(config.total_steps):
+        step(model, state, solver)
+        velocity = state.lattice.velocities.reshape(2, lattice.couples, 3).mean(axis=0)
+        fastest = max(fastest, np.linalg.norm(velocity, axis=1).max())
+        assert sheet_crossings(model, state) == 0, f"crossed at {state.time:.2f} s"
+    assert fastest * config.dt > 3 * contact.REACH * lattice.physics.contact_distance

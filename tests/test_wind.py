@@ -95,15 +95,29 @@ def test_the_midsurface_wind_is_the_faces_wind_on_a_flat_sheet():
 def test_the_burning_curtain_runs_finite_in_a_strong_wind(speed):
     """The wind taken at the substeps' own shape: the light char the fire leaves follows the
     wind within a fraction of a millisecond and turns within a step, which a wind frozen at
-    the step's start pumped to hundreds of m/s (non-finite at 12-18 s). Finite, and no couple
-    turns over."""
+    the step's start pumped to hundreds of m/s (non-finite at 12-18 s). Finite, no couple
+    turns over, and at no frame does the cloth pass through itself (its self-contact's
+    pairs found as far out as the gusts move it: before, it crossed itself in 60-162 of
+    these 300 frames)."""
     from burnsim import simulate
+    from burnsim.run.metrics import sheet_crossings
+    from burnsim.run.recorder import Recorder
+
+    class Crossings(Recorder):
+        def __init__(self):
+            self.found = []
+
+        def frame(self, model, state, metrics):
+            self.found.append(sheet_crossings(model, state))
 
     config = load_experiment("curtain", [
-        "sheet.cells=32", f"environment.wind.velocity=[0.0, 0.0, {speed}]"], steps=600)
-    result = simulate(config)
+        "sheet.cells=32", f"environment.wind.velocity=[0.0, 0.0, {speed}]",
+        "recording.frame_rate=15"], steps=600)
+    recorder = Crossings()
+    result = simulate(config, recorder=recorder)
     assert all(np.isfinite(v) for v in result.final_metrics().values())
     assert max(result.metrics["inverted_couples"]) == 0
+    assert len(recorder.found) >= 300 and max(recorder.found) == 0
 
 
 @pytest.mark.slow

@@ -14,14 +14,19 @@ couple passes through a flat cell of four others only where it comes within
 ``spacing / sqrt(2)`` of one of them, so at ``d >= spacing / sqrt(2)`` no couple
 slips through a flat layer of the sheet.
 
-At the start of a step the pairs that may touch within it, those closer than
-``REACH * d``, are found (a k-d tree). In every substep of the symplectic scheme, after
-the velocity update, each such pair closer than ``d`` gets at least the speed apart
-along the line between them that parts them to ``d`` within a step ``dt``,
-``(d - |x_b - x_a|) / dt``: an approach stops (inelastically: no bounce) and an
-overlap opens over a step. Each impulse is shared by the couples' inverse masses,
-equal and opposite, so momentum is kept; there is no friction. Only velocities change,
-and in every substep: a couple moved in a jump, or pushed once a step, would set its
+At the start of a step the pairs that may touch within it are found (a k-d tree): those
+closer than ``REACH * d``, and as much farther as the sheet's couples close in the step
+(``SWEEP`` times it), at their speeds now. The midsurface scheme steps them in rounds of
+substeps, each taking those closer than ``REACH * d`` at its start, so short that no pair
+closes more than ``(REACH - 1) d`` in one; pairs found within ``REACH * d`` at the step's
+start alone missed the fold of a curtain thrown up by a gust, its cloth moving ten times
+that in a step. In every substep of the symplectic and midsurface schemes, after the
+velocity update, each such pair closer than ``d`` gets at least the speed apart along the
+line between them that parts them to ``d`` within a step ``dt``, ``(d - |x_b - x_a|) /
+dt``: an approach stops (inelastically: no bounce) and an overlap opens over a step. Each
+impulse is shared by the couples' inverse masses, equal and opposite, so momentum is kept;
+there is no friction. Only velocities change, and in every substep: a couple moved in a
+jump, or pushed once a step, would set its
 stiff springs ringing or be pulled back by them within the step.
 """
 
@@ -38,18 +43,62 @@ from scipy.spatial import cKDTree
 #: sheet come within ``d`` only once it has folded back on itself between them.)
 REST_APART = 2.0
 #: Pairs closer than this many contact distances at the start of a step may touch within
-#: it (a couple moves less than ``(REACH - 1) d`` in a step relative to another).
+#: it, if they close less than ``(REACH - 1) d`` in it: slower than that, every pair that
+#: may touch is found.
 REACH = 2.0
+#: A sheet that moves faster has its pairs found out to this many times as far as two of
+#: its couples close in a step at their speeds at its start: room for them to double within
+#: the step (a curtain thrown up by a gust closes folds at 6 m/s, 20 cm a step).
+SWEEP = 2.0
 
 
-def candidate_pairs(mid: np.ndarray, rest_mid: np.ndarray, distance: float) -> np.ndarray:
-    """Pairs (K, 2) int64 of couples closer than ``REACH * distance`` [m] now that are at
-    least ``REST_APART * distance`` apart at rest; ``mid`` (C, 3) [m] the couples'
-    midpoints, ``rest_mid`` (C, 3) [m] at rest."""
-    near = cKDTree(mid).query_pairs(REACH * distance, output_type="ndarray")
-    pairs = near.astype(np.int64).reshape(-1, 2)
-    apart = np.linalg.norm(rest_mid[pairs[:, 1]] - rest_mid[pairs[:, 0]], axis=1)
-    return pairs[apart >= REST_APART * distance]
+def candidate_pairs(mid: np.ndarray, rest_mid: np.ndarray, distance: float,
+                    velocity: np.ndarray | None = None, dt: float = 0.0) -> np.ndarray:
+    """Pairs (K, 2) int64 of couples at least ``REST_APART * distance`` apart at rest that
+    may touch within a step ``dt`` [s]: closer than ``REACH * distance`` [m] now, plus, at
+    ``velocity`` (C, 3) [m/s], ``SWEEP`` times as far as two couples close in the step at
+    twice the widest speed off the sheet's mean (none without it). ``mid`` (C, 3) [m] the
+    couples' midpoints, ``rest_mid`` (C, 3) [m] at rest."""
+    reach = REACH * distance
+    if velocity is not None:
+        spread = np.linalg.norm(velocity - velocity.mean(axis=0), axis=1).max(initial=0.0)
+        reach += SWEEP * 2.0 * spread * dt
+    near = cKDTree(mid).query_pairs(reach, output_type="ndarray")
+    return _apart_at_rest(rest_mid, near.astype(np.int64).reshape(-1, 2), distance)
+
+
+@njit(cache=True, error_model="numpy")
+def _apart_at_rest(rest, pairs, distance):
+    """The ``pairs`` (K, 2) at least ``REST_APART * distance`` [m] apart at ``rest``."""
+    keep = np.zeros(pairs.shape[0], np.bool_)
+    apart = (REST_APART * distance) ** 2
+    for p in range(pairs.shape[0]):
+        a, b = pairs[p, 0], pairs[p, 1]
+        keep[p] = ((rest[b, 0] - rest[a, 0]) ** 2 + (rest[b, 1] - rest[a, 1]) ** 2
+                   + (rest[b, 2] - rest[a, 2]) ** 2) >= apart
+    return pairs[keep]
+
+
+@njit(cache=True, error_model="numpy")
+def pairs_within(x, pairs, reach):
+    """The ``pairs`` (K, 2) of rows of ``x`` (C, 3) [m] closer than ``reach`` [m]."""
+    keep = np.zeros(pairs.shape[0], np.bool_)
+    for p in range(pairs.shape[0]):
+        a, b = pairs[p, 0], pairs[p, 1]
+        keep[p] = ((x[b, 0] - x[a, 0]) ** 2 + (x[b, 1] - x[a, 1]) ** 2
+                   + (x[b, 2] - x[a, 2]) ** 2) < reach * reach
+    return pairs[keep]
+
+
+@njit(cache=True, error_model="numpy")
+def fastest_closing(v, pairs):
+    """The largest speed apart [m/s] of the ``pairs`` (K, 2) at velocities ``v`` (C, 3)."""
+    fastest = 0.0
+    for p in range(pairs.shape[0]):
+        a, b = pairs[p, 0], pairs[p, 1]
+        fastest = max(fastest, math.sqrt((v[b, 0] - v[a, 0]) ** 2 + (v[b, 1] - v[a, 1]) ** 2
+                                         + (v[b, 2] - v[a, 2]) ** 2))
+    return fastest
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)

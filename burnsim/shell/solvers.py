@@ -18,6 +18,7 @@ from typing import ClassVar
 import numpy as np
 
 from burnsim.errors import BurnsimError
+from burnsim.shell import contact
 from burnsim.shell.burnout import LIVE_SPRING, material_share
 from burnsim.shell.frequency import frequency_bound
 from burnsim.shell.geometry import sheet_normals
@@ -69,7 +70,8 @@ class Contacts:
     """Where the sheet may meet itself in one step (:mod:`burnsim.shell.contact`).
 
     Attributes:
-        pairs: (K, 2) int64 couples that may touch within the step.
+        pairs: (K, 2) int64 couples that may touch within the step (a scheme in
+            substeps takes those closer than the contact's reach at each round's start).
         distance: the distance they keep [m].
     """
 
@@ -259,16 +261,21 @@ class MidSurfaceSolver(SubsteppedSolver):
             omega = max(omega, wind_rate(lattice, control.wind, v[:couples], inverse))
         self.substeps = self.fixed or min(self.most, self.needed_substeps(omega, dt))
         h = dt / self.substeps
-        midsurface_substeps(
-            x, v, self._with_anchors(external, 0.0), inverse,
-            np.full(len(x), 1.0 / (1.0 + 0.5 * h * physics.damping_rate)),
-            wind, mid.triples, triple_stiffness,
-            self._targets(state_in, normal_before), mid.cells, twist, mid.springs, rest,
-            stiffness, slack, np.zeros((0, 2), np.int64) if contacts is None
-            else np.ascontiguousarray(contacts.pairs, np.int64),
-            0.0 if contacts is None else contacts.distance, 1.0 / dt,
-            -np.inf if physics.ground is None else physics.ground + 0.5 * thickness,
-            physics.friction_static, physics.friction_kinetic, h, self.substeps)
+        targets = self._targets(state_in, normal_before)
+        rounds, reach = self._contact_rounds(v[:couples], contacts, dt)
+        done = 0
+        for round_ in range(rounds):
+            substeps = (self.substeps * (round_ + 1)) // rounds - done
+            midsurface_substeps(
+                x, v, self._with_anchors(external, 0.0), inverse,
+                np.full(len(x), 1.0 / (1.0 + 0.5 * h * physics.damping_rate)),
+                wind, mid.triples, triple_stiffness, targets, mid.cells, twist, mid.springs,
+                rest, stiffness, slack, np.zeros((0, 2), np.int64) if contacts is None
+                else contact.pairs_within(x, contacts.pairs, reach),
+                0.0 if contacts is None else contacts.distance, 1.0 / dt,
+                -np.inf if physics.ground is None else physics.ground + 0.5 * thickness,
+                physics.friction_static, physics.friction_kinetic, h, substeps)
+            done += substeps
         x, v = x[:couples], v[:couples]
         normal = self._normals(x, state_in)
         turn = 0.5 * thickness * (normal - normal_before) / dt
@@ -282,6 +289,20 @@ class MidSurfaceSolver(SubsteppedSolver):
         if state_out is not state_in:
             out_x[:, self.held] = state_in.positions.reshape(2, couples, 3)[:, self.held]
             out_v[:, self.held] = state_in.velocities.reshape(2, couples, 3)[:, self.held]
+
+    def _contact_rounds(self, v: np.ndarray, contacts: Contacts | None,
+                        dt: float) -> tuple[int, float]:
+        """In how many rounds of substeps the step takes the pairs that may touch
+        (:mod:`burnsim.shell.contact`), each round those closer than ``REACH d`` [m] at its
+        start (the second value): enough rounds that no pair, at its speed apart at the
+        step's start (``v`` (C, 3) [m/s]), closes more than ``(REACH - 1) d`` in one; one
+        without self-contact, at most one a substep."""
+        if contacts is None:
+            return 1, 0.0
+        distance = contacts.distance
+        closing = contact.fastest_closing(np.ascontiguousarray(v), contacts.pairs)
+        rounds = math.ceil(closing * dt / ((contact.REACH - 1.0) * distance))
+        return int(min(self.substeps, max(1, rounds))), contact.REACH * distance
 
     def energy(self, ls: LatticeState) -> float:
         """The mechanical energy [J] of ``ls`` as this scheme's dynamics keep it: the

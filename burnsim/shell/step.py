@@ -82,16 +82,18 @@ def lose_material(lattice: LatticeModel, ls: LatticeState, dt: float) -> None:
                  dt, physics.weakening_time)
 
 
-def touching_candidates(lattice: LatticeModel, ls: LatticeState) -> Contacts | None:
-    """The couple pairs that may touch in this step (:mod:`burnsim.shell.contact`), or
-    None without self-contact."""
+def touching_candidates(lattice: LatticeModel, ls: LatticeState,
+                        dt: float = 0.0) -> Contacts | None:
+    """The couple pairs that may touch in a step ``dt`` [s] from now
+    (:mod:`burnsim.shell.contact`), or None without self-contact."""
     distance = lattice.physics.contact_distance
     if distance is None:
         return None
     couples = lattice.couples
     mid = 0.5 * (ls.positions[:couples] + ls.positions[couples:])
+    velocity = 0.5 * (ls.velocities[:couples] + ls.velocities[couples:])
     rest_mid = 0.5 * (lattice.rest[:couples] + lattice.rest[couples:])
-    return Contacts(contact.candidate_pairs(mid, rest_mid, distance), distance)
+    return Contacts(contact.candidate_pairs(mid, rest_mid, distance, velocity, dt), distance)
 
 
 def step_lattice(lattice: LatticeModel, ls: LatticeState, solver: Solver, time: float,
@@ -100,4 +102,4 @@ def step_lattice(lattice: LatticeModel, ls: LatticeState, solver: Solver, time: 
     curl_rest_shape(lattice, ls)
     control = outer_forces(lattice, ls, time, dt)
     lose_material(lattice, ls, dt)
-    solver.step(ls, ls, control, touching_candidates(lattice, ls), dt)
+    solver.step(ls, ls, control, touching_candidates(lattice, ls, dt), dt)
