@@ -262,18 +262,19 @@ class MidSurfaceSolver(SubsteppedSolver):
         self.substeps = self.fixed or min(self.most, self.needed_substeps(omega, dt))
         h = dt / self.substeps
         targets = self._targets(state_in, normal_before)
+        outer = self._with_anchors(external, 0.0)
+        damping = np.full(len(x), 1.0 / (1.0 + 0.5 * h * physics.damping_rate))
+        ground = -np.inf if physics.ground is None else physics.ground + 0.5 * thickness
         rounds, reach = self._contact_rounds(v[:couples], contacts, dt)
         done = 0
         for round_ in range(rounds):
             substeps = (self.substeps * (round_ + 1)) // rounds - done
             midsurface_substeps(
-                x, v, self._with_anchors(external, 0.0), inverse,
-                np.full(len(x), 1.0 / (1.0 + 0.5 * h * physics.damping_rate)),
-                wind, mid.triples, triple_stiffness, targets, mid.cells, twist, mid.springs,
-                rest, stiffness, slack, np.zeros((0, 2), np.int64) if contacts is None
+                x, v, outer, inverse, damping, wind, mid.triples, triple_stiffness, targets,
+                mid.cells, twist, mid.springs, rest, stiffness, slack,
+                np.zeros((0, 2), np.int64) if contacts is None
                 else contact.pairs_within(x, contacts.pairs, reach),
-                0.0 if contacts is None else contacts.distance, 1.0 / dt,
-                -np.inf if physics.ground is None else physics.ground + 0.5 * thickness,
+                0.0 if contacts is None else contacts.distance, 1.0 / dt, ground,
                 physics.friction_static, physics.friction_kinetic, h, substeps)
             done += substeps
         x, v = x[:couples], v[:couples]
