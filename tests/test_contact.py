@@ -126,8 +126,7 @@ def test_candidates_reach_as_far_out_as_the_sheet_moves_in_the_step():
     gap = 0.1 - contact.REACH * distance  # to close, beyond reach
     for speed, found in ((1.02 * gap / (contact.SWEEP * dt), True),
                          (0.98 * gap / (contact.SWEEP * dt), False)):
-        # couple 2 at rest, 0 and 1 moving together at +- speed / 2 off the mean... the
-        # widest speed off the mean is what counts, the pair's closing at twice it
+        # 0 and 1 close at speed: +-speed / 2 off the sheet's mean (couple 2 at rest)
         velocity = np.array([[speed / 2, 0, 0], [-speed / 2, 0, 0], [0.0, 0, 0]])
         pairs = contact.candidate_pairs(mid, rest, distance, velocity, dt)
         assert ([0, 1] in pairs.tolist()) == found, speed

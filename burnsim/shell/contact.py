@@ -26,8 +26,8 @@ line between them that parts them to ``d`` within a step ``dt``, ``(d - |x_b - x
 dt``: an approach stops (inelastically: no bounce) and an overlap opens over a step. Each
 impulse is shared by the couples' inverse masses, equal and opposite, so momentum is kept;
 there is no friction. Only velocities change, and in every substep: a couple moved in a
-jump, or pushed once a step, would set its
-stiff springs ringing or be pulled back by them within the step.
+jump, or pushed once a step, would set its stiff springs ringing or be pulled back by them
+within the step.
 """
 
 from __future__ import annotations
