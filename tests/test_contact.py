@@ -85,7 +85,7 @@ def test_touching_couples_part_with_momentum_kept_and_no_sideways_kick():
     distance, rate = 0.01, 30.0
     x, v, inverse = two_couples(0.006, 0.5)
     before = momentum(v, inverse)
-    contact.separate_couples(x, v, inverse, np.array([[0, 1]]), distance, rate)
+    contact.separate_couples(x, v, inverse, np.array([[0, 1]]), distance, 0.0, rate)
     assert momentum(v, inverse) == pytest.approx(before, abs=1e-15)
     # each couple moves as one, and they now part at the speed that reopens the gap in 1/rate
     assert np.allclose(v[0], v[2]) and np.allclose(v[1], v[3])
@@ -97,15 +97,56 @@ def test_couples_apart_or_parting_fast_enough_are_left_alone():
     for gap, speed in ((0.012, 0.5), (0.006, -1.0)):  # beyond reach; already parting fast
         x, v, inverse = two_couples(gap, speed)
         unchanged = v.copy()
-        contact.separate_couples(x, v, inverse, np.array([[0, 1]]), 0.01, 30.0)
+        contact.separate_couples(x, v, inverse, np.array([[0, 1]]), 0.01, 0.0, 30.0)
         assert np.array_equal(v, unchanged)
 
 
 def test_a_held_couple_stays_and_the_free_one_takes_the_whole_impulse():
     x, v, inverse = two_couples(0.006, 0.5, held=True)
-    contact.separate_couples(x, v, inverse, np.array([[0, 1]]), 0.01, 30.0)
+    contact.separate_couples(x, v, inverse, np.array([[0, 1]]), 0.01, 0.0, 30.0)
     assert v[1, 0] == 0.0 and v[3, 0] == 0.0
     assert v[0, 0] == pytest.approx(-(0.01 - 0.006) * 30.0)
+
+
+@pytest.mark.parametrize("restitution", [0.0, 0.5, 1.0])
+def test_two_couples_that_meet_part_at_the_restitution_s_share_of_their_closing_speed(
+        restitution):
+    """Two couples closing head-on at 2 m/s: the two-face scheme's contact parts them at
+    ``e`` times that (an elastic pair keeps its kinetic energy, an inelastic one keeps only
+    the centre of mass's), momentum kept."""
+    x, v, inverse = two_couples(0.006, 0.5)
+    v[[0, 2], 0], v[[1, 3], 0] = 1.0, -1.0
+    before = momentum(v, inverse)
+    contact.separate_couples(x, v, inverse, np.array([[0, 1]]), 0.01, restitution, 30.0)
+    assert momentum(v, inverse) == pytest.approx(before, abs=1e-15)
+    # at e = 0 the pair parts only at the speed that reopens its gap in a step
+    assert v[1, 0] - v[0, 0] == pytest.approx(max(2.0 * restitution, 0.004 * 30.0))
+
+
+@pytest.mark.parametrize("restitution", [0.0, 0.5, 1.0])
+def test_the_midsurface_substeps_part_a_meeting_pair_at_the_restitution_s_share(restitution):
+    """Two free couples 1.2 cm apart closing at 2 m/s through the midsurface substeps (no
+    springs, no forces): they meet the contact's 1 cm once and leave it at ``e`` times
+    their closing speed, momentum kept; elastic, their kinetic energy is what it was."""
+    from burnsim.shell.midsurface import NO_WIND, midsurface_substeps
+
+    x = np.array([[0.0, 0.0, 0.0], [0.012, 0.0, 0.0]])
+    v = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    mass = np.array([2e-3, 3e-3])
+    momentum_before = (mass[:, None] * v).sum(axis=0)
+    energy_before = 0.5 * np.sum(mass * np.sum(v**2, axis=1))
+    none = np.zeros((0, 2), np.int64)
+    midsurface_substeps(x, v, np.zeros((2, 3)), 1.0 / mass, np.ones(2), NO_WIND,
+                        np.zeros((0, 3), np.int64), np.zeros(0), np.zeros((0, 3)),
+                        np.zeros((0, 4), np.int64), np.zeros(0), none, np.zeros(0),
+                        np.zeros(0), np.zeros(0, bool), np.array([[0, 1]]), 0.01,
+                        restitution, 30.0, -np.inf, 0.0, 0.0, 1e-4, 100)
+    assert (mass[:, None] * v).sum(axis=0) == pytest.approx(momentum_before, abs=1e-15)
+    parting = v[1, 0] - v[0, 0]
+    assert parting == pytest.approx(max(2.0 * restitution, (0.01 - 0.0098) * 30.0), rel=0.05)
+    if restitution == 1.0:
+        assert 0.5 * np.sum(mass * np.sum(v**2, axis=1)) == pytest.approx(energy_before,
+                                                                         rel=1e-12)
 
 
 def test_candidates_leave_out_neighbours_on_the_sheet():
@@ -164,6 +205,26 @@ def test_self_contact_needs_the_symplectic_scheme():
     raw["lattice"]["self_contact"] = 0.5
     with pytest.raises(Exception, match="self_contact"):
         validate(raw, "test")
+
+
+def test_a_restitution_is_refused_outside_0_1_and_without_a_self_contact():
+    from typer.testing import CliRunner
+
+    from burnsim.cli import app
+
+    for value, needle in (("1.5", "lattice.contact_restitution = 1.5"),
+                          ("-0.1", "lattice.contact_restitution = -0.1")):
+        result = CliRunner().invoke(app, ["run", "paper", "--no-record", "--set",
+                                          f"lattice.contact_restitution={value}"])
+        assert result.exit_code == 2 and "Traceback" not in result.output
+        assert needle in result.stderr
+    raw = lattice_config(n=4).model_dump(exclude_none=True)
+    raw["lattice"]["contact_restitution"] = 1.0
+    with pytest.raises(Exception, match="contact_restitution = 1 needs lattice.self_contact"):
+        validate(raw, "test")
+    raw["lattice"]["self_contact"] = 0.75
+    raw["integrator"]["scheme"] = "midsurface"
+    assert validate(raw, "test").lattice.contact_restitution == 1.0
 
 
 def test_a_sheet_thrown_farther_in_a_step_than_its_contact_reach_does_not_pass_through_itself():

@@ -171,6 +171,20 @@ def test_a_swinging_sheet_with_its_self_contact_never_passes_through_itself(name
     assert row["inverted"] == 0
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["paper", "silk", "curtain"])
+def test_with_its_self_contact_elastic_a_swing_keeps_its_energy_and_never_crosses(name):
+    """The swing with the scene's self-contact, made elastic (restitution 1): the contact
+    takes no energy, so what the swing gains or loses is the solver's, within 2%, and the
+    sheet still never passes through itself. (At the scenes' restitution 0 the limp
+    sheets lose more as they fold onto themselves: that is the contact's, by design.)"""
+    from burnsim.bench.swing import swing_energy
+
+    elastic = swing_energy(name, "midsurface", 10.0, restitution=1.0)
+    assert max(elastic["gain"], elastic["loss"]) < 0.02
+    assert elastic["crossings"] == 0 and elastic["inverted"] == 0
+
+
 def cantilever_droop(n: int, stiffness: float) -> tuple[float, float]:
     """A 0.3 m sheet of 50 g/m^2 held along its left edge, settled under gravity: its tip's
     droop [m] and ``q l^4 / (8 B)`` [m]."""

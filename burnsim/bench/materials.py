@@ -71,11 +71,12 @@ def lattice_stretch_stiffness(config) -> float:
 def sheet_config(name: str, pins: list[str], seconds: float, side: float | None = None,
                  damping_rate: float | None = None, gravity=(0.0, 0.0, -9.81),
                  scheme: str | None = None, substeps: int | None = None,
-                 lattice_cells: int | None = None):
+                 lattice_cells: int | None = None, restitution: float | None = None):
     """The scene's sheet without fire, flat, under ``gravity`` [m/s^2], held by ``pins``,
     for ``seconds`` [s]; cut to ``side`` [m] and damped at ``damping_rate`` [1/s] if given
     (its material stays; the lattice follows it), stepped by ``scheme`` if given, on a
-    lattice of ``lattice_cells`` per side if given."""
+    lattice of ``lattice_cells`` per side if given, its self-contact (if it has one)
+    parting at ``restitution`` [1] of the approach speed if given."""
     from burnsim.config.files import load_experiment, validate
     from burnsim.config.schema import SCHEMES
     from burnsim.config.shell_material import DERIVED
@@ -110,6 +111,8 @@ def sheet_config(name: str, pins: list[str], seconds: float, side: float | None 
             lattice.pop("self_contact", None)
     if substeps is not None:
         raw["integrator"]["substeps"] = substeps
+    if restitution is not None and "self_contact" in lattice:
+        lattice["contact_restitution"] = restitution
     return validate(raw, f"{name}, held by {', '.join(pins)}")
 
 

@@ -28,9 +28,10 @@ CROSSING_EVERY = 10
 
 
 def swing_energy(name: str, scheme: str, seconds: float,
-                 lattice_cells: int | None = None) -> dict:
+                 lattice_cells: int | None = None, restitution: float | None = None) -> dict:
     """One scheme's swing of ``name``'s sheet for ``seconds`` [s] (module docstring), on a
-    lattice of ``lattice_cells`` per side if given; a scheme that goes non-finite or that
+    lattice of ``lattice_cells`` per side if given, its self-contact's restitution
+    ``restitution`` [1] if given; a scheme that goes non-finite or that
     the config refuses is a row saying so."""
     from burnsim.bench.materials import mechanical_energy, sheet_config
     from burnsim.errors import BurnsimError
@@ -43,7 +44,7 @@ def swing_energy(name: str, scheme: str, seconds: float,
     row = {"experiment": name, "scheme": scheme}
     try:
         config = sheet_config(name, ["left"], seconds, damping_rate=0.0, scheme=scheme,
-                              lattice_cells=lattice_cells)
+                              lattice_cells=lattice_cells, restitution=restitution)
         model = build_model(config, np.random.default_rng(0))
         state = initial_state(model)
         solver = lattice_solver(model)
@@ -85,11 +86,13 @@ def swing_energy(name: str, scheme: str, seconds: float,
 
 def swing_energy_rows(names: list[str], seconds: float = 10.0,
                       schemes: tuple[str, ...] = SCHEMES,
-                      lattice_cells: int | None = None) -> list[dict]:
+                      lattice_cells: int | None = None,
+                      restitution: float | None = None) -> list[dict]:
     """:func:`swing_energy` for every scene in ``names`` and scheme in ``schemes`` (on a
-    lattice of ``lattice_cells`` per side if given), after a short untimed swing per scheme
+    lattice of ``lattice_cells`` per side, and with a self-contact's restitution
+    ``restitution``, if given), after a short untimed swing per scheme
     that loads its kernels."""
     for scheme in schemes:
         swing_energy(names[0], scheme, 0.1)
-    return [swing_energy(name, scheme, seconds, lattice_cells) for name in names
+    return [swing_energy(name, scheme, seconds, lattice_cells, restitution) for name in names
             for scheme in schemes]

@@ -228,6 +228,10 @@ def bench_swing(
     schemes: Annotated[list[str] | None, typer.Option(
         "--scheme", help="a scheme to swing, repeatable (default: symplectic, implicit and "
                          "midsurface)")] = None,
+    restitution: Annotated[float | None, typer.Option(
+        "--restitution", help="the self-contact's restitution, range [0, 1] (default: each "
+                              "scene's; 1 makes it elastic, so only the solver can gain or "
+                              "lose energy)")] = None,
 ) -> None:
     """Each scene's sheet, undamped, held along one edge and released flat: each scheme's
     largest energy gain and loss over the swing's largest drop of potential energy, couples
@@ -241,14 +245,19 @@ def bench_swing(
         raise fail(f"--seconds = {seconds}: allowed range is (0, 60]")
     if lattice is not None and not 2 <= lattice <= 256:
         raise fail(f"--lattice = {lattice}: allowed range is [2, 256]")
+    if restitution is not None and not 0 <= restitution <= 1:
+        raise fail(f"--restitution = {restitution}: allowed range is [0, 1]")
     known = SCHEMES
     for scheme in schemes or ():
         if scheme not in known:
             raise fail(f"--scheme = {scheme}: allowed are {', '.join(known)}")
     rows = bench.swing_energy_rows(lattice_scenes(names, "swings"), seconds,
-                                   tuple(schemes) if schemes else known, lattice)
-    typer.echo(f"undamped, held along one edge, released flat, {seconds:g} s at the scene's dt; "
-               "energy change over the swing's largest drop of potential energy")
+                                   tuple(schemes) if schemes else known, lattice,
+                                   restitution)
+    contact = ("each scene's self-contact" if restitution is None else
+               f"self-contact at restitution {restitution:g}")
+    typer.echo(f"undamped, held along one edge, released flat, {seconds:g} s at the scene's dt, "
+               f"{contact}; energy change over the swing's largest drop of potential energy")
     typer.echo(bench.markdown_table(*swing_table(rows)))
 
 

@@ -247,6 +247,11 @@ class Experiment(Strict):
             raise ValueError(
                 f"lattice.self_contact acts in the substeps of integrator.scheme = {holding}, "
                 f"not {scheme}; use one of them, or leave self_contact unset")
+        if lattice.contact_restitution > 0.0 and lattice.self_contact is None:
+            raise ValueError(
+                f"lattice.contact_restitution = {lattice.contact_restitution:g} needs "
+                "lattice.self_contact (the distance the sheet keeps from itself); set it, or "
+                "leave contact_restitution unset")
         if self.environment.friction is not None and not traits.ground_friction:
             holding = " or ".join(f'"{name}"' for name, held in SCHEMES.items()
                                   if held.ground_friction)

@@ -242,6 +242,12 @@ class Lattice(Strict):
                     "[0.71, 4]: below 1/sqrt(2) of a spacing a couple can slip through a "
                     "flat cell of four others; unset = no self-contact (the sheet may pass "
                     "through itself)")
+    contact_restitution: float = Field(
+        0.0, ge=0.0, le=1.0,
+        description="where the sheet meets itself, the share of a pair's approach speed it "
+                    "parts with [1], range [0, 1]: 0 = inelastic (a fold lands and stays: "
+                    "cloth and paper layers do not bounce off each other), 1 = elastic "
+                    "(contact takes no energy)")
     Ct: float = Field(1.0, ge=0.0, le=1e9, description="heat coefficient, eq. (2) [1]")
     dmin: float = Field(
         0.005, gt=0.0, le=10.0,

@@ -132,7 +132,7 @@ def lattice_physics(config: Experiment) -> Physics:
         alpha=spec.alpha, beta=spec.beta, max_curvature=spec.max_curvature,
         contact_distance=None if spec.self_contact is None else spec.self_contact * min(
             config.sheet.side / spec.nx, config.sheet.side / spec.ny),
-        Ct=spec.Ct,
+        contact_restitution=spec.contact_restitution, Ct=spec.Ct,
         dmin=spec.dmin, Cp=spec.Cp,
         damping_rate=spec.Cdamping / spec.mass, thickness=spec.thickness,
         bending_stiffness=bending_stiffness(spec.Kstructure, spec.Kshear, spec.Kflex,

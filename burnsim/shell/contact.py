@@ -23,11 +23,13 @@ start alone missed the fold of a curtain thrown up by a gust, its cloth moving t
 that in a step. In every substep of the symplectic and midsurface schemes, after the
 velocity update, each such pair closer than ``d`` gets at least the speed apart along the
 line between them that parts them to ``d`` within a step ``dt``, ``(d - |x_b - x_a|) /
-dt``: an approach stops (inelastically: no bounce) and an overlap opens over a step. Each
-impulse is shared by the couples' inverse masses, equal and opposite, so momentum is kept;
-there is no friction. Only velocities change, and in every substep: a couple moved in a
-jump, or pushed once a step, would set its stiff springs ringing or be pulled back by them
-within the step.
+dt``, and at least ``e`` times the speed at which it was closing (``e`` the restitution,
+:attr:`burnsim.config.Lattice.contact_restitution`): at ``e = 0`` an approach stops (no
+bounce) and an overlap opens over a step; at ``e = 1`` the pair parts as fast as it met,
+and the contact takes no energy. Each impulse is shared by the couples' inverse masses,
+equal and opposite, so momentum is kept; there is no friction. Only velocities change, and
+in every substep: a couple moved in a jump, or pushed once a step, would set its stiff
+springs ringing or be pulled back by them within the step.
 """
 
 from __future__ import annotations
@@ -101,12 +103,21 @@ def fastest_closing(v, pairs):
     return fastest
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def parting_speed(parting, length, distance, restitution, rate):
+    """The least speed apart [m/s] of a pair ``length`` [m] apart, closer than its contact
+    ``distance`` [m], that parts at ``parting`` [m/s] now (negative: closing):
+    ``max((d - l) rate, -e parting)`` (module docstring; ``rate`` [1/s] one over the step,
+    ``e`` = ``restitution`` [1])."""
+    return max((distance - length) * rate, -restitution * parting)
+
+
 @njit(cache=True, error_model="numpy", fastmath=True)
-def separate_couples(x, v, inverse_mass, pairs, distance, rate):
+def separate_couples(x, v, inverse_mass, pairs, distance, restitution, rate):
     """One Gauss-Seidel pass over the couple ``pairs`` (K, 2), in place on the velocities
     ``v`` (V, 3) [m/s] of the lattice at ``x`` (V, 3) [m] (bottom layer first): a pair
-    closer than ``distance`` [m] gets at least the speed apart ``(distance - l) rate``
-    (``rate`` [1/s], one over the step). A couple moves as one, with its centre-of-mass
+    closer than ``distance`` [m] gets at least the speed apart :func:`parting_speed`
+    (``restitution`` [1], ``rate`` [1/s]). A couple moves as one, with its centre-of-mass
     velocity; ``inverse_mass`` (V,) [1/kg], 0 where held (a held couple does not move)."""
     half = x.shape[0] // 2
     for p in range(pairs.shape[0]):
@@ -136,7 +147,7 @@ def separate_couples(x, v, inverse_mass, pairs, distance, rate):
                     nx * (weight_bottom * v[side, 0] + weight_top * v[top, 0])
                     + ny * (weight_bottom * v[side, 1] + weight_top * v[top, 1])
                     + nz * (weight_bottom * v[side, 2] + weight_top * v[top, 2]))
-        wanted = (distance - length) * rate
+        wanted = parting_speed(parting, length, distance, restitution, rate)
         if parting >= wanted:
             continue
         impulse = (wanted - parting) / (inverse_a + inverse_b)

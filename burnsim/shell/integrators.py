@@ -72,7 +72,8 @@ class Dynamics:
             taken into the step by the implicit scheme; None if there is none.
         contact_pairs: (K, 2) int64 couples that may touch within the step
             (:mod:`burnsim.shell.contact`), held ``contact_distance`` [m] apart in every
-            symplectic substep; None without self-contact.
+            symplectic substep, parting with ``contact_restitution`` [1] of their approach
+            speed; None without self-contact.
     """
 
     mass: np.ndarray
@@ -90,6 +91,7 @@ class Dynamics:
     drag_blocks: np.ndarray | None = None
     contact_pairs: np.ndarray | None = None
     contact_distance: float = 0.0
+    contact_restitution: float = 0.0
 
 
 def stiffness_per_vertex(dyn: Dynamics) -> np.ndarray:
@@ -260,7 +262,8 @@ def _stop_on_ground(v, inverse_mass, bottom, top, friction_static, friction_kine
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _symplectic_substeps(x, v, external, offsets, stiffness, rest_length, inverse_mass,
                          damping_factor, h, substeps, ground, friction_static,
-                         friction_kinetic, drag, contact_pairs, contact_distance, contact_rate):
+                         friction_kinetic, drag, contact_pairs, contact_distance,
+                         contact_restitution, contact_rate):
     """The substeps on positions, velocities and outer forces stored by coordinate, (3, V),
     the springs as :mod:`burnsim.shell.stencil` slots (G, V)."""
     count = x.shape[1]
@@ -282,7 +285,7 @@ def _symplectic_substeps(x, v, external, offsets, stiffness, rest_length, invers
                     damping_factor[i])
         if contact_pairs.shape[0]:
             separate_couples(x.T, v.T, inverse_mass, contact_pairs, contact_distance,
-                             contact_rate)
+                             contact_restitution, contact_rate)
         # A couple lying on the table stops moving into it before it drifts, with the
         # table's friction (resting contact at velocity level: a held sheet never creeps).
         for c in range(half):
@@ -332,7 +335,8 @@ def symplectic_step(x, v, external, dyn: Dynamics, dt: float, substeps: int) -> 
                          else np.ascontiguousarray(dyn.drag_blocks, np.float64),
                          np.zeros((0, 2), np.int64) if dyn.contact_pairs is None
                          else np.ascontiguousarray(dyn.contact_pairs, np.int64),
-                         float(dyn.contact_distance), 1.0 / dt)
+                         float(dyn.contact_distance), float(dyn.contact_restitution),
+                         1.0 / dt)
     x[...] = positions.T
     v[...] = velocities.T
     constrain(x, v, dyn, dt)

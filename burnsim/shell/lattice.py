@@ -46,6 +46,7 @@ class Physics:
         max_curvature: largest rest curvature [1/m], or None.
         contact_distance: distance the couples keep where the sheet meets itself [m]
             (:mod:`burnsim.shell.contact`), or None for no self-contact.
+        contact_restitution: the share of a touching pair's approach speed it parts with [1].
         Ct, dmin: eq. (2); ``dmin`` also guards eq. (3) [m].
         Cp: eq. (3).
         damping_rate: ``Cdamping / mass`` [1/s]; a vertex of mass m has ``c = m * rate``.
@@ -76,6 +77,7 @@ class Physics:
     beta: float
     max_curvature: float | None
     contact_distance: float | None
+    contact_restitution: float
     Ct: float
     dmin: float
     Cp: float

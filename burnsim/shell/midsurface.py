@@ -45,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from burnsim.shell.contact import parting_speed
 from burnsim.shell.forces import add_midsurface_wind
 from burnsim.shell.ground import friction
 from burnsim.shell.lattice import FLEXION, SHEAR, STRUCTURAL, LatticeModel, area_share
@@ -271,12 +272,10 @@ def shell_forces(x: np.ndarray, mid: MidSurface, rest: np.ndarray, stiffness: np
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _part_touching(x, v, inverse_mass, pairs, distance, rate):
-    """Contact, inelastic, before a substep's drift: each touching pair closer than
-    ``distance`` [m] gets at least the speed apart along the line between them that
-    reopens the gap within a step, ``(distance - l) rate`` (``rate`` [1/s], one over the
-    step), shared by inverse mass (an approach stops, an overlap opens over a step, no
-    bounce)."""
+def _part_touching(x, v, inverse_mass, pairs, distance, restitution, rate):
+    """Contact before a substep's drift: each touching pair closer than ``distance`` [m]
+    gets at least the speed apart along the line between them of
+    :func:`burnsim.shell.contact.parting_speed`, shared by inverse mass."""
     for p in range(pairs.shape[0]):
         a, b = pairs[p, 0], pairs[p, 1]
         wa, wb = inverse_mass[a], inverse_mass[b]
@@ -287,7 +286,7 @@ def _part_touching(x, v, inverse_mass, pairs, distance, rate):
         nx, ny, nz = dx / length, dy / length, dz / length
         parting = ((v[b, 0] - v[a, 0]) * nx + (v[b, 1] - v[a, 1]) * ny
                    + (v[b, 2] - v[a, 2]) * nz)
-        wanted = (distance - length) * rate
+        wanted = parting_speed(parting, length, distance, restitution, rate)
         if parting >= wanted:
             continue
         impulse = (wanted - parting) / (wa + wb)
@@ -320,8 +319,9 @@ def _rest_on_ground(x, v, inverse_mass, ground, friction_static, friction_kineti
 @njit(cache=True, error_model="numpy", fastmath=True)
 def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, triples,
                         triple_stiffness, targets, cells, twist_stiffness, springs, rest,
-                        stiffness, slack, contact_pairs, contact_distance, contact_rate,
-                        ground, friction_static, friction_kinetic, h, substeps):
+                        stiffness, slack, contact_pairs, contact_distance,
+                        contact_restitution, contact_rate, ground, friction_static,
+                        friction_kinetic, h, substeps):
     """``substeps`` velocity-Verlet steps of ``h`` [s] (module docstring), in place on the
     couples' positions ``x`` and velocities ``v`` (C, 3) [m, m/s]: outer forces
     ``external`` (C, 3) [N] and the wind on the substep's own shape and velocity (``wind``,
@@ -329,7 +329,8 @@ def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, trip
     bending triples and twist cells with their targets, the stretch springs (E, 2) with
     ``rest`` (E,) [m] and ``stiffness`` (E,) [N/m] (those ``slack`` (E,) pull only), contact
     pairs held
-    ``contact_distance`` [m] apart and the ground at height ``ground`` [m] for the
+    ``contact_distance`` [m] apart (parting with ``contact_restitution`` [1] of their
+    approach speed) and the ground at height ``ground`` [m] for the
     couples' midpoints, with its friction coefficients (:mod:`burnsim.shell.ground`)."""
     force = np.empty_like(x)
     _forces(x, v, external, wind, triples, triple_stiffness, targets, cells,
@@ -339,7 +340,8 @@ def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, trip
             for axis in range(3):
                 v[i, axis] = (v[i, axis] + 0.5 * h * inverse_mass[i] * force[i, axis]) * (
                     damping_factor[i])
-        _part_touching(x, v, inverse_mass, contact_pairs, contact_distance, contact_rate)
+        _part_touching(x, v, inverse_mass, contact_pairs, contact_distance,
+                       contact_restitution, contact_rate)
         _rest_on_ground(x, v, inverse_mass, ground, friction_static, friction_kinetic)
         for i in range(x.shape[0]):
             for axis in range(3):

@@ -73,10 +73,13 @@ class Contacts:
         pairs: (K, 2) int64 couples that may touch within the step (a scheme in
             substeps takes those closer than the contact's reach at each round's start).
         distance: the distance they keep [m].
+        restitution: the share of a touching pair's approach speed it parts with [1] (0:
+            inelastic, 1: elastic).
     """
 
     pairs: np.ndarray
     distance: float
+    restitution: float = 0.0
 
 
 def dynamics(lattice: LatticeModel, ls: LatticeState, control: Control | None = None,
@@ -95,7 +98,8 @@ def dynamics(lattice: LatticeModel, ls: LatticeState, control: Control | None = 
                     live_springs=ls.spring_weight >= LIVE_SPRING,
                     drag_blocks=None if control is None else control.drag,
                     contact_pairs=None if contacts is None else contacts.pairs,
-                    contact_distance=0.0 if contacts is None else contacts.distance)
+                    contact_distance=0.0 if contacts is None else contacts.distance,
+                    contact_restitution=0.0 if contacts is None else contacts.restitution)
 
 
 class Solver:
@@ -274,7 +278,8 @@ class MidSurfaceSolver(SubsteppedSolver):
                 mid.cells, twist, mid.springs, rest, stiffness, slack,
                 np.zeros((0, 2), np.int64) if contacts is None
                 else contact.pairs_within(x, contacts.pairs, reach),
-                0.0 if contacts is None else contacts.distance, 1.0 / dt, ground,
+                0.0 if contacts is None else contacts.distance,
+                0.0 if contacts is None else contacts.restitution, 1.0 / dt, ground,
                 physics.friction_static, physics.friction_kinetic, h, substeps)
             done += substeps
         x, v = x[:couples], v[:couples]

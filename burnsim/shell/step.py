@@ -93,7 +93,8 @@ def touching_candidates(lattice: LatticeModel, ls: LatticeState,
     mid = 0.5 * (ls.positions[:couples] + ls.positions[couples:])
     velocity = 0.5 * (ls.velocities[:couples] + ls.velocities[couples:])
     rest_mid = 0.5 * (lattice.rest[:couples] + lattice.rest[couples:])
-    return Contacts(contact.candidate_pairs(mid, rest_mid, distance, velocity, dt), distance)
+    return Contacts(contact.candidate_pairs(mid, rest_mid, distance, velocity, dt), distance,
+                    lattice.physics.contact_restitution)
 
 
 def step_lattice(lattice: LatticeModel, ls: LatticeState, solver: Solver, time: float,
