@@ -270,3 +270,28 @@ def test_buoyancy_pushes_the_sheet_the_same_on_any_lattice(n):
     assert whole > 0
     assert whole == pytest.approx(push(16)[0], rel=1e-9)
     assert per_mass == pytest.approx(push(16)[1], rel=1e-9)
+
+
+@pytest.mark.parametrize("cap_share, expected", [(2.0, 0.0), (0.5, 4 / 7), (0.2, 1.0)])
+def test_curvature_at_cap_is_the_share_of_curled_couples_the_cap_holds(cap_share, expected):
+    """The strip's top face heated for 1 s, its left four columns of couples at 1 /s, the
+    next three at a quarter of that and the last two not at all: they curl to ``alpha dT /
+    t``, a quarter of it, and not. Of the seven curled columns, a cap at twice the hot
+    curvature holds none, at half of it the hot four, at a fifth of it every one."""
+    from burnsim.run.metrics import evaluate
+
+    n, dt, alpha = 8, 1 / 30, 0.05
+    hot = alpha * 1.0 / THICKNESS
+    mass = AREAL_MASS * SIDE**2
+    config = lattice_config(mass=mass, damping=5 * mass, k=(50, 50, 50), n=n, dt=dt,
+                            scheme="implicit", thickness=THICKNESS, alpha=alpha,
+                            max_curvature=cap_share * hot)
+    model, state, _ = lattice_scene(config)
+    lattice, ls = model.lattice, state.lattice
+    solver = make_solver(lattice)
+    column = np.arange(lattice.couples) % (n + 1)
+    for k in range(round(1.0 / dt)):
+        ls.heat = np.zeros(len(ls.positions))
+        ls.heat[lattice.couples:] = np.select([column < 4, column < 7], [1.0, 0.25]) * dt
+        step_lattice(lattice, ls, solver, k * dt, dt)
+    assert evaluate(model, state)["curvature_at_cap"] == pytest.approx(expected, abs=1e-12)

@@ -255,6 +255,23 @@ def inverted_couples(model: Model, state: State) -> float:
     return float(np.count_nonzero(turned & counted))
 
 
+def curvature_at_cap(model: Model, state: State) -> float:
+    """The share [1] of the curled couples whose rest curvature (eqs. 4-8, accumulated)
+    sits at ``lattice.max_curvature`` along x or y: how much of the curl the cap sets
+    rather than the heat. A couple is curled where its rest curvature is not zero; 0 where
+    none is. Defined where the lattice has a cap."""
+    cap = model.lattice.physics.max_curvature
+    curvature = np.abs(state.lattice.curvature)
+    curled = np.count_nonzero((curvature > 0.0).any(axis=1))
+    at_cap = np.count_nonzero((curvature >= cap * (1.0 - CAP_TOLERANCE)).any(axis=1))
+    return at_cap / curled if curled else 0.0
+
+
+#: A rest curvature within this share of ``max_curvature`` is at it [1] (the clip sets it to
+#: the cap exactly; the tolerance is round-off).
+CAP_TOLERANCE = 1e-12
+
+
 def sheet_crossings(model: Model, state: State) -> float:
     """Crossings of the live sheet through itself [1]: edges of the mesh of the lattice's
     mid-surface (the couples' midpoints, two triangles a cell) through a triangle of it that
@@ -302,6 +319,8 @@ def scene_metrics(model: Model) -> dict[str, Metric]:
         chosen["kinetic_energy"] = kinetic_energy
         chosen["heat_delivered"] = heat_delivered
         chosen["inverted_couples"] = inverted_couples
+        if model.lattice.physics.max_curvature is not None:
+            chosen["curvature_at_cap"] = curvature_at_cap
     if model.particles is not None:
         chosen["particle_count"] = particle_count
         chosen["particle_temperature"] = particle_temperature
