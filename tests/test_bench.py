@@ -135,6 +135,7 @@ def test_the_lattice_bench_runs_a_scene_on_each_lattice_and_gives_the_change():
         (fine["mean_height"] - coarse["mean_height"]) / abs(fine["mean_height"]))
     assert "change_lift" not in coarse
     assert fine["inverted"] == 0 and fine["crossings"] == 0
+    assert 0.0 <= fine["at_cap"] <= 1.0  # cloth has a max_curvature: the share is measured
     refused = CliRunner().invoke(app, ["bench", "lattice", "cloth", "--lattice", "1"])
     assert refused.exit_code == 2 and "--lattice = 1: allowed range is [2, 256]" in (
         refused.stderr)

@@ -4,7 +4,9 @@ Each scene runs whole (fire, flames, its own settings) on lattices of ``n`` cell
 without a recording, and reports at its end what its shape is measured by
 (:mod:`burnsim.run.metrics`): the lift of the material still on the sheet, its largest
 displacement either way along the rest normal (out-of-plane), its mean height (a sag where
-negative) and the share of cells burnt; the most couples turned over at any frame, the
+negative) and the share of cells burnt; the share of its curled couples held at
+``lattice.max_curvature`` (:func:`burnsim.run.metrics.curvature_at_cap`: how much of the curl
+the cap sets); the most couples turned over at any frame, the
 crossings of its live sheet through itself at its end
 (:func:`burnsim.run.metrics.sheet_crossings`: char burnt through may pass through the
 sheet), the substeps of its last step and steps/s. Each row after the
@@ -42,6 +44,7 @@ def lattice_run(name: str, cells: int, seconds: float | None = None) -> dict:
     # a scene beside Melek's baseline keeps its own sheet's out-of-plane as ours/...
     shape = {key: float(final.get(key, final.get(f"ours/{key}", np.nan))) for key in SHAPE}
     return {**row, **shape,
+            "at_cap": float(final.get("curvature_at_cap", np.nan)),
             "inverted": float(np.max(result.metrics["inverted_couples"])),
             "crossings": sheet_crossings(result.model, result.state),
             "substeps": result.solver.substeps,
@@ -75,11 +78,12 @@ def lattice_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
         return "" if value is None else f" ({100 * value:+.0f}%)"
 
     header = ["experiment", "lattice", "seconds", "lift [cm]", "out-of-plane [cm]",
-              "mean height [cm]", "burnt [%]", "inverted", "crossings", "substeps", "steps/s"]
+              "mean height [cm]", "burnt [%]", "at max_curvature [%]", "inverted", "crossings",
+              "substeps", "steps/s"]
     cells = []
     for r in rows:
         if "note" in r:
-            cells.append([r["experiment"], f"{r['lattice']}^2", r["note"]] + ["-"] * 8)
+            cells.append([r["experiment"], f"{r['lattice']}^2", r["note"]] + ["-"] * 9)
             continue
         cells.append([
             r["experiment"], f"{r['lattice']}^2", f"{r['seconds']:g}",
@@ -87,6 +91,7 @@ def lattice_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
             f"{100 * r['max_out_of_plane']:.2f}{change(r, 'max_out_of_plane')}",
             f"{100 * r['mean_height']:.2f}{change(r, 'mean_height')}",
             f"{100 * r['burnt_fraction']:.1f}{change(r, 'burnt_fraction')}",
+            "-" if np.isnan(r["at_cap"]) else f"{100 * r['at_cap']:.1f}",
             f"{r['inverted']:.0f}", f"{r['crossings']:.0f}", str(r["substeps"]),
             f"{r['steps_per_s']:.2f}"])
     return header, cells
