@@ -255,6 +255,11 @@ def inverted_couples(model: Model, state: State) -> float:
     return float(np.count_nonzero(turned & counted))
 
 
+#: A rest curvature within this share of ``max_curvature`` is at it [1] (the clip sets it to
+#: the cap exactly; the tolerance is round-off).
+CAP_TOLERANCE = 1e-12
+
+
 def curvature_at_cap(model: Model, state: State) -> float:
     """The share [1] of the curled couples whose rest curvature (eqs. 4-8, accumulated)
     sits at ``lattice.max_curvature`` along x or y: how much of the curl the cap sets
@@ -265,11 +270,6 @@ def curvature_at_cap(model: Model, state: State) -> float:
     curled = np.count_nonzero((curvature > 0.0).any(axis=1))
     at_cap = np.count_nonzero((curvature >= cap * (1.0 - CAP_TOLERANCE)).any(axis=1))
     return at_cap / curled if curled else 0.0
-
-
-#: A rest curvature within this share of ``max_curvature`` is at it [1] (the clip sets it to
-#: the cap exactly; the tolerance is round-off).
-CAP_TOLERANCE = 1e-12
 
 
 def sheet_crossings(model: Model, state: State) -> float:
