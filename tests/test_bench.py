@@ -139,3 +139,14 @@ def test_the_lattice_bench_runs_a_scene_on_each_lattice_and_gives_the_change():
     refused = CliRunner().invoke(app, ["bench", "lattice", "cloth", "--lattice", "1"])
     assert refused.exit_code == 2 and "--lattice = 1: allowed range is [2, 256]" in (
         refused.stderr)
+
+
+def test_the_lattice_bench_takes_overrides_to_every_run_and_refuses_bad_ones_first():
+    """``--set`` reaches each lattice's run (too few substeps allowed: the row says so, with
+    the value given), and a bad one is refused before any run, exit 2."""
+    (row,) = bench.lattice_rows(["cloth"], [8], 0.1, ("integrator.max_substeps=5",))
+    assert "more than integrator.max_substeps = 5" in row["note"]
+    refused = CliRunner().invoke(app, ["bench", "lattice", "cloth", "--lattice", "8", "--set",
+                                       "integrator.max_substeps=0"])
+    assert refused.exit_code == 2 and "Traceback" not in refused.output
+    assert "integrator.max_substeps = 0" in refused.stderr

@@ -22,9 +22,11 @@ import numpy as np
 SHAPE = ("lift", "max_out_of_plane", "mean_height", "burnt_fraction")
 
 
-def lattice_run(name: str, cells: int, seconds: float | None = None) -> dict:
+def lattice_run(name: str, cells: int, seconds: float | None = None,
+                overrides: tuple[str, ...] = ()) -> dict:
     """``name`` run on a lattice of ``cells`` per side (the sheet's cells at least as many),
-    for ``seconds`` [s] if given, else its whole duration (module docstring)."""
+    for ``seconds`` [s] if given, else its whole duration, with ``overrides``
+    (``dotted.path=value``) on its settings (module docstring)."""
     from burnsim.config.files import load_experiment
     from burnsim.errors import BurnsimError
     from burnsim.run.metrics import sheet_crossings
@@ -32,11 +34,11 @@ def lattice_run(name: str, cells: int, seconds: float | None = None) -> dict:
 
     row = {"experiment": name, "lattice": cells + 1}
     try:
-        shipped = load_experiment(name)
-        overrides = [f"lattice.nx={cells}", f"lattice.ny={cells}",
-                     f"sheet.cells={max(shipped.sheet.cells, cells)}"]
+        shipped = load_experiment(name, list(overrides))
+        refined = [*overrides, f"lattice.nx={cells}", f"lattice.ny={cells}",
+                   f"sheet.cells={max(shipped.sheet.cells, cells)}"]
         steps = None if seconds is None else max(1, round(seconds / shipped.dt))
-        config = load_experiment(name, overrides, steps=steps)
+        config = load_experiment(name, refined, steps=steps)
         result = simulate(config)
     except BurnsimError as exc:
         return {**row, "note": str(exc).splitlines()[0]}
@@ -52,15 +54,17 @@ def lattice_run(name: str, cells: int, seconds: float | None = None) -> dict:
             "seconds": config.total_steps * config.dt}
 
 
-def lattice_rows(names: list[str], cells: list[int], seconds: float | None = None) -> list[dict]:
+def lattice_rows(names: list[str], cells: list[int], seconds: float | None = None,
+                 overrides: tuple[str, ...] = ()) -> list[dict]:
     """:func:`lattice_run` for each scene in ``names`` on each lattice in ``cells`` (in
-    the order given), each row after a scene's first with ``change_<figure>``: the change
-    from the row before over this row's value [1] (None where this row's value is zero)."""
+    the order given, with ``overrides``), each row after a scene's first with
+    ``change_<figure>``: the change from the row before over this row's value [1] (None
+    where this row's value is zero)."""
     rows = []
     for name in names:
         before = None
         for n in cells:
-            row = lattice_run(name, n, seconds)
+            row = lattice_run(name, n, seconds, overrides)
             if before is not None and "note" not in row and "note" not in before:
                 for key in SHAPE:
                     row[f"change_{key}"] = (None if row[key] == 0.0

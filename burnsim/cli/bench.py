@@ -272,12 +272,17 @@ def bench_lattice(
     seconds: Annotated[float | None, typer.Option(
         "--seconds", help="how long each run is [s], range (0, 600] (default: the scene's "
                           "duration)")] = None,
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", metavar="dotted.path=value", help="override a field of every scene, on "
+        "every lattice (repeatable): integrator.max_substeps=10000 lets a finer lattice "
+        "take the substeps it needs")] = None,
 ) -> None:
     """Each scene run whole, without a recording, on each lattice: its lift, out-of-plane,
     mean height and burnt share at its end, and their change from the coarser lattice;
     couples turned over, crossings of the sheet through itself, substeps and steps/s."""
     from burnsim import bench
     from burnsim.bench.lattice import lattice_rows, lattice_table
+    from burnsim.config.files import load_experiment
 
     chosen = lattices or [16, 32]
     for n in chosen:
@@ -285,7 +290,14 @@ def bench_lattice(
             raise fail(f"--lattice = {n}: allowed range is [2, 256]")
     if seconds is not None and not 0 < seconds <= 600:
         raise fail(f"--seconds = {seconds}: allowed range is (0, 600]")
-    rows = lattice_rows(lattice_scenes(names, "to refine"), chosen, seconds)
+    scenes = lattice_scenes(names, "to refine")
+    overrides = tuple(set_ or ())
+    for name in scenes:  # bad input is refused before the long runs, not after them
+        try:
+            load_experiment(name, list(overrides))
+        except BurnsimError as exc:
+            raise fail(str(exc)) from None
+    rows = lattice_rows(scenes, chosen, seconds, overrides)
     typer.echo("each scene run whole at its own settings, no recording; in brackets, the "
                "change from the row before over this row's value")
     typer.echo(bench.markdown_table(*lattice_table(rows)))
