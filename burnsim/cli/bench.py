@@ -278,8 +278,9 @@ def bench_lattice(
         "take the substeps it needs")] = None,
 ) -> None:
     """Each scene run whole, without a recording, on each lattice: its lift, out-of-plane,
-    mean height and burnt share at its end, and their change from the coarser lattice;
-    couples turned over, crossings of the sheet through itself, substeps and steps/s."""
+    mean height and burnt share at its end, and their change from the coarser lattice; the
+    share of its curled couples held at max_curvature, couples turned over, crossings of the
+    sheet through itself, substeps and steps/s."""
     from burnsim import bench
     from burnsim.bench.lattice import lattice_rows, lattice_table
     from burnsim.config.files import load_experiment
@@ -298,6 +299,8 @@ def bench_lattice(
         except BurnsimError as exc:
             raise fail(str(exc)) from None
     rows = lattice_rows(scenes, chosen, seconds, overrides)
-    typer.echo("each scene run whole at its own settings, no recording; in brackets, the "
+    settings = ("its own settings" if not overrides else
+                "its own settings with " + ", ".join(overrides))
+    typer.echo(f"each scene run whole at {settings}, no recording; in brackets, the "
                "change from the row before over this row's value")
     typer.echo(bench.markdown_table(*lattice_table(rows)))
