@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy import sparse
 
 from burnsim.run.cases import lattice_config, lattice_scene
 from burnsim.shell import ffd
@@ -65,3 +66,23 @@ def test_bernstein_is_global_and_smooths_one_vertex_away():
     moved = corners_of(model, positions)[..., 2]
     assert (moved[1:-1, 1:-1] > 0).all()  # the whole sheet (but its edges) moves a little
     assert moved.max() < 0.05  # no point follows the control vertex (0.04 of its move, measured)
+
+
+def test_sparse_local_basis_deforms_as_the_dense_sum():
+    """The local basis is held sparse (two non-zeros a row, so a deformation costs the
+    sheet's points); its sheet is the dense basis's sum, ``By @ Q_mid @ Bx.T``, and the
+    sheet's points are not all alike (a non-trivial lattice)."""
+    model, state, _ = lattice_scene(lattice_config(n=7))
+    wx, wy = model.lattice.corner_weights
+    assert sparse.issparse(wx) and np.diff(wx.indptr).max() == 2
+    rng = np.random.default_rng(2)
+    grid = (state.lattice.positions + 0.01 * rng.standard_normal(
+        state.lattice.positions.shape)).reshape(model.lattice.grid_shape())
+    mid = 0.5 * (grid[0] + grid[1])
+    dense = np.stack([wy.toarray() @ mid[..., c] @ wx.toarray().T for c in range(3)], axis=-1)
+    np.testing.assert_allclose(ffd.deform(wx, wy, grid), dense, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(ffd.deform(wx.toarray(), wy.toarray(), grid), dense, rtol=0,
+                               atol=1e-15)
+    points, normals = ffd.deform_at(wx, wy, np.array([0, 3]), np.array([5, 1]), grid)
+    np.testing.assert_allclose(points, dense[[0, 3], [5, 1]], rtol=0, atol=1e-15)
+    assert np.ptp(dense[..., 2]) > 0.005

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 
 from burnsim.fire.cells import BURNT
 from burnsim.run.model import Model
@@ -68,7 +69,7 @@ class DisplayMesh:
     corners: np.ndarray
     triangles: np.ndarray
     corner_cells: tuple[np.ndarray, ...]
-    weights: tuple[np.ndarray, np.ndarray] | None
+    weights: tuple[np.ndarray | sparse.csr_array, np.ndarray | sparse.csr_array] | None
 
     @classmethod
     def build(cls, model: Model, cells: int) -> DisplayMesh:
@@ -93,8 +94,8 @@ class DisplayMesh:
         weights = None
         if model.lattice is not None:
             fraction = ticks / side
-            weights = (ffd.basis(model.lattice.basis, fraction, model.lattice.nx),
-                       ffd.basis(model.lattice.basis, fraction, model.lattice.ny))
+            weights = (ffd.weights(model.lattice.basis, fraction, model.lattice.nx),
+                       ffd.weights(model.lattice.basis, fraction, model.lattice.ny))
         return cls(factor, blocks, corners, triangles.reshape(-1, 3).astype(np.uint32), around,
                    weights)
 

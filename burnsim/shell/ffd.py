@@ -6,7 +6,11 @@ layers, so a sheet point at rest coordinates ``(x, y)`` is
     p(x, y) = sum_ij Bx_i(x) By_j(y) (Q_top_ij + Q_bottom_ij) / 2,
 
 a pair of small weight matrices per evaluation (``By @ Q_mid @ Bx.T`` per
-coordinate), never a per-vertex loop. Both bases reproduce linear functions,
+coordinate), never a per-vertex loop. The local basis's matrices are sparse (two non-zeros a
+row, :func:`weights`), so a deformation costs the sheet's points, not points times lattice
+size, and runs in one thread: a dense product of these sizes gains nothing from the BLAS's
+threads and, with the other cores busy, waits on them (cloth's 33^2 lattice ran 1.6 times
+slower beside another job). Both bases reproduce linear functions,
 so the lattice at rest gives back the sheet exactly (to round-off) and an
 affine lattice gives the affine sheet.
 
@@ -22,6 +26,7 @@ from __future__ import annotations
 from math import comb
 
 import numpy as np
+from scipy import sparse
 
 
 def trilinear_basis(fraction: np.ndarray, cells: int) -> np.ndarray:
@@ -48,14 +53,26 @@ def basis(kind: str, fraction: np.ndarray, cells: int) -> np.ndarray:
     raise ValueError(f"unknown FFD basis {kind!r}")
 
 
-def deform(weights_x: np.ndarray, weights_y: np.ndarray, lattice: np.ndarray) -> np.ndarray:
+def weights(kind: str, fraction: np.ndarray, cells: int) -> np.ndarray | sparse.csr_array:
+    """:func:`basis` as :func:`deform` takes it: a CSR matrix for the local ``trilinear``
+    basis (two non-zeros a row), the dense matrix for the global ``bernstein`` one."""
+    values = basis(kind, fraction, cells)
+    return sparse.csr_array(values) if kind == "trilinear" else values
+
+
+def deform(weights_x: np.ndarray | sparse.csr_array, weights_y: np.ndarray | sparse.csr_array,
+           lattice: np.ndarray) -> np.ndarray:
     """Sheet points ``(Ky, Kx, 3)`` [m] from the lattice ``(2, ny + 1, nx + 1, 3)`` [m].
 
     ``weights_x`` (Kx, nx + 1) and ``weights_y`` (Ky, ny + 1) are basis values at
-    the points' rest coordinates; the mid-plane of the two layers is deformed.
+    the points' rest coordinates (dense or sparse, :func:`weights`); the mid-plane of the
+    two layers is deformed.
     """
     mid = 0.5 * (lattice[0] + lattice[1])
-    return np.stack([weights_y @ mid[..., axis] @ weights_x.T for axis in range(3)], axis=-1)
+    rows, cols = mid.shape[:2]
+    along_y = (weights_y @ mid.reshape(rows, cols * 3)).reshape(-1, cols, 3)  # (Ky, nx + 1, 3)
+    points = weights_x @ along_y.transpose(1, 0, 2).reshape(cols, -1)  # (Kx, Ky * 3)
+    return np.ascontiguousarray(points.reshape(-1, along_y.shape[0], 3).transpose(1, 0, 2))
 
 
 def deform_at(weights_x: np.ndarray, weights_y: np.ndarray, rows: np.ndarray,
@@ -63,7 +80,7 @@ def deform_at(weights_x: np.ndarray, weights_y: np.ndarray, rows: np.ndarray,
     """Mid-plane points ``(K, 3)`` [m] and unit normals ``(K, 3)`` at the sheet points
     whose basis rows are ``weights_y[rows]``, ``weights_x[cols]`` (K,), from the lattice
     ``(2, ny + 1, nx + 1, 3)`` [m]; the normal follows the couples' bottom-to-top axes."""
-    wy, wx = weights_y[rows], weights_x[cols]
+    wy, wx = _dense(weights_y)[rows], _dense(weights_x)[cols]
 
     def at(layer: np.ndarray) -> np.ndarray:
         # the sum over j (By) as one matrix product, then each point's own weights over i (Bx)
@@ -72,3 +89,7 @@ def deform_at(weights_x: np.ndarray, weights_y: np.ndarray, rows: np.ndarray,
 
     mid, up = at(0.5 * (lattice[0] + lattice[1])), at(lattice[1] - lattice[0])
     return mid, up / np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-300)
+
+
+def _dense(weights: np.ndarray | sparse.csr_array) -> np.ndarray:
+    return weights.toarray() if sparse.issparse(weights) else weights

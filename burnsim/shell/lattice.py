@@ -147,7 +147,8 @@ class LatticeModel:
         cell_couple_weights: (P, 4) float64, bilinear shares of the cell for those couples
             (0 on the border).
         couple_cells: (C,) float64 cells (weighted) of each couple, C = (nx + 1)(ny + 1).
-        centre_weights: (x, y) basis matrices ``(N, n + 1)`` at the cell centres.
+        centre_weights: (x, y) basis matrices ``(N, n + 1)`` at the cell centres
+            (:func:`burnsim.shell.ffd.weights`: sparse for the local basis).
         corner_weights: (x, y) basis matrices ``(N + 1, n + 1)`` at the cell corners.
         basis: FFD basis name.
         physics: the scalar constants.
@@ -176,8 +177,8 @@ class LatticeModel:
     cell_couples: np.ndarray
     cell_couple_weights: np.ndarray
     couple_cells: np.ndarray
-    centre_weights: tuple[np.ndarray, np.ndarray]
-    corner_weights: tuple[np.ndarray, np.ndarray]
+    centre_weights: tuple[np.ndarray | sparse.csr_array, np.ndarray | sparse.csr_array]
+    corner_weights: tuple[np.ndarray | sparse.csr_array, np.ndarray | sparse.csr_array]
     basis: str
     physics: Physics
 
@@ -387,8 +388,8 @@ def build_lattice(grid: Grid, side: float, nx: int, ny: int, thickness: float,
         cell_couples=grid.pad(cell_couples, 0),
         cell_couple_weights=grid.pad(cell_couple_weights, 0.0),
         couple_cells=couple_cells,
-        centre_weights=(ffd.basis(basis, centres, nx), ffd.basis(basis, centres, ny)),
-        corner_weights=(ffd.basis(basis, corners, nx), ffd.basis(basis, corners, ny)),
+        centre_weights=(ffd.weights(basis, centres, nx), ffd.weights(basis, centres, ny)),
+        corner_weights=(ffd.weights(basis, corners, nx), ffd.weights(basis, corners, ny)),
         basis=basis,
         physics=physics,
     )
