@@ -9,7 +9,7 @@ a pair of small weight matrices per evaluation (``By @ Q_mid @ Bx.T`` per
 coordinate), never a per-vertex loop. The local basis's matrices are sparse (two non-zeros a
 row, :func:`weights`), so a deformation costs the sheet's points, not points times lattice
 size, and runs in one thread: a dense product of these sizes gains nothing from the BLAS's
-threads and, with the other cores busy, waits on them (cloth's 33^2 lattice ran 1.6 times
+threads and, with the other cores busy, waits on them (cloth's 33^2 lattice ran 1.8 times
 slower beside another job). Both bases reproduce linear functions,
 so the lattice at rest gives back the sheet exactly (to round-off) and an
 affine lattice gives the affine sheet.
@@ -75,8 +75,9 @@ def deform(weights_x: np.ndarray | sparse.csr_array, weights_y: np.ndarray | spa
     return np.ascontiguousarray(points.reshape(-1, along_y.shape[0], 3).transpose(1, 0, 2))
 
 
-def deform_at(weights_x: np.ndarray, weights_y: np.ndarray, rows: np.ndarray,
-              cols: np.ndarray, lattice: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def deform_at(weights_x: np.ndarray | sparse.csr_array, weights_y: np.ndarray | sparse.csr_array,
+              rows: np.ndarray, cols: np.ndarray,
+              lattice: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Mid-plane points ``(K, 3)`` [m] and unit normals ``(K, 3)`` at the sheet points
     whose basis rows are ``weights_y[rows]``, ``weights_x[cols]`` (K,), from the lattice
     ``(2, ny + 1, nx + 1, 3)`` [m]; the normal follows the couples' bottom-to-top axes."""
