@@ -100,6 +100,44 @@ def test_deformation_changes_where_the_fire_goes():
     assert bent.metrics["ignited_fraction"][-1] < flat.metrics["ignited_fraction"][-1]
 
 
+def couple_grid(cells, side=0.3):
+    """The couples' x, y (cells + 1, cells + 1) [m] and spacing [m] of a square lattice."""
+    spacing = side / cells
+    xs = np.linspace(0.0, side, cells + 1)
+    x, y = np.meshgrid(xs, xs)
+    return x, y, spacing
+
+
+def front_share(distance_inside, spacing):
+    """The ignited share of couples ``distance_inside`` [m] inside a front (negative
+    ahead of it): one spacing of the couple's cells around it, counted linearly."""
+    return np.clip(distance_inside / spacing + 0.5, 0.0, 1.0)
+
+
+@pytest.mark.parametrize("cells", [8, 16, 32])
+def test_the_rotation_line_runs_along_a_straight_front_ahead_of_it_too(cells):
+    x, y, spacing = couple_grid(cells)
+    # ignited below y = 0.1 m: the front runs along X, so every line does, also at the
+    # couples far ahead of it, where the share is zero and has no gradient
+    along_y = deformation.axis_along_y(front_share(0.1 - y, spacing), (spacing, spacing))
+    assert not along_y.any()
+    along_y = deformation.axis_along_y(front_share(0.1 - x, spacing), (spacing, spacing))
+    assert along_y.all()
+
+
+@pytest.mark.parametrize("cells", [16, 32, 64])
+def test_about_a_round_fire_as_many_lines_run_along_x_as_along_y(cells):
+    # A disc of fire 6 cm across, off the lattice's symmetry lines: by symmetry half of the
+    # heated ring ahead of it (out to 5 cm) turns about lines along Y. The share's own
+    # gradient, zero ahead of the front, put 79 / 91 / 95% there on these lattices.
+    x, y, spacing = couple_grid(cells)
+    distance = np.hypot(x - 0.137, y - 0.151)
+    along_y = deformation.axis_along_y(front_share(0.06 - distance, spacing),
+                                       (spacing, spacing))
+    ring = (distance > 0.06) & (distance < 0.11)
+    assert abs(along_y[ring].mean() - 0.5) < 0.08
+
+
 def hand_built(scale_x=1.0, corner_only=False):
     raw = {"name": "strain", "steps": 1,
            "sheet": {"side": 0.3, "cells": 16, "material": {"V0": 1.0}},

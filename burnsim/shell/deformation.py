@@ -13,8 +13,8 @@ faces ``t`` apart whose free lengths differ by ``de`` bend with curvature
 which its two neighbours across its line (a lattice spacing ``a`` away) turn
 toward the shrinking face, is ``D = de a / (2 t)``; the curvature does not
 depend on the lattice spacing. The line is parallel to X or Y, whichever is
-closer to the local fire front (the front runs across the larger gradient of
-the ignited share of the areas).
+closer to the nearest fire front (:func:`axis_along_y`: the front's normal is the
+gradient of the signed distance to it, defined ahead of the front too).
 
 **D is shape, not a kick.** Charred paper stays curled when the fire has gone,
 so each step's turn accumulates into the couples' *rest curvature*
@@ -35,7 +35,7 @@ depends on the heat received and not on ``dt``.
 from __future__ import annotations
 
 import numpy as np
-from scipy import sparse
+from scipy import ndimage, sparse
 
 
 def face_strain_difference(heat: np.ndarray, pyrolysis: np.ndarray, alpha: float,
@@ -59,16 +59,46 @@ def turn_angle(strain_difference: np.ndarray, along_y: np.ndarray, spacing: tupl
     return strain_difference * across / (2.0 * thickness)
 
 
-def axis_along_y(burnt_share: np.ndarray) -> np.ndarray:
+#: Fine samples per lattice spacing on which :func:`axis_along_y` finds the front (a
+#: numerical resolution, not physics). About a disc the normals it gives are off by 6.6 /
+#: 4.9 / 3.6 degrees on average on 17^2 / 33^2 / 65^2, against 9.8 / 7.0 / 5.7 found on the
+#: lattice itself, for 0.7 / 2.7 / 11 ms a step.
+FRONT_REFINEMENT = 4
+
+
+def axis_along_y(ignited_share: np.ndarray, spacing: tuple[float, float],
+                 refinement: int = FRONT_REFINEMENT) -> np.ndarray:
     """True where the rotation line is parallel to Y: ``(ny + 1, nx + 1)`` bool.
 
-    ``burnt_share`` (ny + 1, nx + 1) is the ignited share of each couple's cells;
-    the front runs along Y where it changes faster along X.
+    ``ignited_share`` (ny + 1, nx + 1) is the ignited share of each couple's cells and
+    ``spacing`` ``(ax, ay)`` [m] the lattice's. The line runs along the fire front nearest
+    the couple, so it is parallel to Y where the front's normal is closer to X. The front is
+    where the share, interpolated bilinearly on ``refinement`` samples a spacing, is one
+    half; its normal is the gradient of the signed distance [m] to it (an exact Euclidean
+    distance transform), defined at every couple, those ahead of the front too, which the
+    heat reaches before the fire does. Where the share has no front (nothing yet half
+    ignited, or everything), the normal is the share's own gradient.
+
+    Not the share's gradient everywhere: it is zero beyond a spacing or so of the front, and
+    the tie there put the line of every couple the heat reached first along Y. The finer the
+    lattice, the narrower the band in which the share had a gradient, and the more the sheet
+    curled along X (6.4 times as much as along Y over the board of ``hard-paper`` at 10 s on
+    65^2, 2.7 on 33^2).
     """
-    if min(burnt_share.shape) < 2:
-        return np.ones(burnt_share.shape, bool)
-    along_y, along_x = np.gradient(burnt_share)
-    return np.abs(along_x) >= np.abs(along_y)
+    rows, columns = ignited_share.shape
+    if min(rows, columns) < 2:
+        return np.ones((rows, columns), bool)
+    fine = refinement
+    y, x = np.meshgrid(np.linspace(0, rows - 1, (rows - 1) * fine + 1),
+                       np.linspace(0, columns - 1, (columns - 1) * fine + 1), indexing="ij")
+    field = ndimage.map_coordinates(ignited_share.astype(float), [y, x], order=1)
+    step = (spacing[1] / fine, spacing[0] / fine)
+    front = field >= 0.5
+    if front.any() and not front.all():
+        field = (ndimage.distance_transform_edt(~front, sampling=step)
+                 - ndimage.distance_transform_edt(front, sampling=step))
+    along_y, along_x = np.gradient(field, *step)
+    return np.abs(along_x[::fine, ::fine]) >= np.abs(along_y[::fine, ::fine])
 
 
 def accumulate_curvature(curvature: np.ndarray, strain_difference: np.ndarray,

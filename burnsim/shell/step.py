@@ -43,9 +43,11 @@ def rotations(lattice: LatticeModel, ls: LatticeState) -> tuple[np.ndarray, np.n
     # Ash does not crumple: D fades with the material left at the couple.
     difference = share[:lattice.couples] * deformation.face_strain_difference(
         ls.heat, ls.pyrolysis, physics.alpha, physics.beta)
-    shape = (lattice.ny + 1, lattice.nx + 1)
-    ignited = (ls.couple_ignited_cells / np.maximum(lattice.couple_cells, 1.0)).reshape(shape)
-    along_y = deformation.axis_along_y(ignited).ravel()
+    along_y = np.ones(lattice.couples, bool)
+    if difference.any():  # where nothing turns, the line's direction does not matter
+        shape = (lattice.ny + 1, lattice.nx + 1)
+        ignited = ls.couple_ignited_cells / np.maximum(lattice.couple_cells, 1.0)
+        along_y = deformation.axis_along_y(ignited.reshape(shape), lattice.spacing).ravel()
     ls.rotation = deformation.turn_angle(difference, along_y, lattice.spacing,
                                          physics.thickness)
     return difference, along_y
