@@ -175,8 +175,9 @@ def test_candidates_reach_as_far_out_as_the_sheet_moves_in_the_step():
 
 def test_the_midsurface_scheme_steps_a_fast_pair_in_rounds_of_a_reach_each():
     """Each round of substeps takes the pairs within reach at its start, so many rounds
-    that no pair closes more than ``(REACH - 1) d`` in one: a pair closing at 3 m/s over a
-    1/30 s step, 10 cm, at a 1 cm contact distance takes 10 rounds; at rest, one."""
+    that no pair closes more than ``(REACH - 1) d`` in one at twice its speed at the step's
+    start (``SWEEP``): a pair closing at 3 m/s over a 1/30 s step, 10 cm (20 at twice the
+    speed), at a 1 cm contact distance takes 20 rounds; at rest, one."""
     from burnsim.shell.solvers import Contacts
 
     config = lattice_config(n=4, scheme="midsurface", self_contact=0.75)
@@ -187,7 +188,7 @@ def test_the_midsurface_scheme_steps_a_fast_pair_in_rounds_of_a_reach_each():
     contacts = Contacts(np.array([[0, 24]]), 0.01)
     assert solver._contact_rounds(v, contacts, 1 / 30) == (1, pytest.approx(0.02))
     v[0, 0], v[24, 0] = 1.5, -1.5
-    assert solver._contact_rounds(v, contacts, 1 / 30)[0] == 10
+    assert solver._contact_rounds(v, contacts, 1 / 30)[0] == 20
     assert contact.fastest_closing(v, contacts.pairs) == pytest.approx(3.0)
     x = np.zeros((25, 3))
     x[24, 0] = 0.015

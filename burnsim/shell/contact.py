@@ -18,18 +18,18 @@ At the start of a step the pairs that may touch within it are found (a k-d tree)
 closer than ``REACH * d``, and as much farther as the sheet's couples close in the step
 (``SWEEP`` times it), at their speeds now. The midsurface scheme steps them in rounds of
 substeps, each taking those closer than ``REACH * d`` at its start, so short that no pair
-closes more than ``(REACH - 1) d`` in one; pairs found within ``REACH * d`` at the step's
-start alone missed the fold of a curtain thrown up by a gust, its cloth moving ten times
-that in a step. In every substep of the symplectic and midsurface schemes, after the
-velocity update, each such pair closer than ``d`` gets at least the speed apart along the
-line between them that parts them to ``d`` within a step ``dt``, ``(d - |x_b - x_a|) /
-dt``, and at least ``e`` times the speed at which it was closing (``e`` the restitution,
-:attr:`burnsim.config.Lattice.contact_restitution`): at ``e = 0`` an approach stops (no
-bounce) and an overlap opens over a step; at ``e = 1`` the pair parts as fast as it met,
-and the contact takes no energy. Each impulse is shared by the couples' inverse masses,
-equal and opposite, so momentum is kept; there is no friction. Only velocities change, and
-in every substep: a couple moved in a jump, or pushed once a step, would set its stiff
-springs ringing or be pulled back by them within the step.
+closes more than ``(REACH - 1) d`` in one at ``SWEEP`` times its speed now; pairs found
+within ``REACH * d`` at the step's start alone missed the fold of a curtain thrown up by a
+gust, its cloth moving ten times that in a step. In every substep of the symplectic and
+midsurface schemes, after the velocity update, each such pair closer than ``d`` gets at
+least the speed apart along the line between them that parts them to ``d`` within a step
+``dt``, ``(d - |x_b - x_a|) / dt``, and at least ``e`` times the speed at which it was
+closing (``e`` the restitution, :attr:`burnsim.config.Lattice.contact_restitution`): at
+``e = 0`` an approach stops (no bounce) and an overlap opens over a step; at ``e = 1`` the pair
+parts as fast as it met, and the contact takes no energy. Each impulse is shared by the
+couples' inverse masses, equal and opposite, so momentum is kept; there is no friction. Only
+velocities change, and in every substep: a couple moved in a jump, or pushed once a step,
+would set its stiff springs ringing or be pulled back by them within the step.
 """
 
 from __future__ import annotations

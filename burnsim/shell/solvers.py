@@ -300,14 +300,16 @@ class MidSurfaceSolver(SubsteppedSolver):
                         dt: float) -> tuple[int, float]:
         """In how many rounds of substeps the step takes the pairs that may touch
         (:mod:`burnsim.shell.contact`), each round those closer than ``REACH d`` [m] at its
-        start (the second value): enough rounds that no pair, at its speed apart at the
-        step's start (``v`` (C, 3) [m/s]), closes more than ``(REACH - 1) d`` in one; one
-        without self-contact, at most one a substep."""
+        start (the second value): enough rounds that no pair, at ``SWEEP`` times its speed
+        apart at the step's start (``v`` (C, 3) [m/s]: room for it to double within the step,
+        as the candidates have), closes more than ``(REACH - 1) d`` in one; one without
+        self-contact, at most one a substep. At the speed at the start alone, the curtain in a
+        20 m/s wind passed through itself at 3.67 s."""
         if contacts is None:
             return 1, 0.0
         distance = contacts.distance
         closing = contact.fastest_closing(np.ascontiguousarray(v), contacts.pairs)
-        rounds = math.ceil(closing * dt / ((contact.REACH - 1.0) * distance))
+        rounds = math.ceil(contact.SWEEP * closing * dt / ((contact.REACH - 1.0) * distance))
         return int(min(self.substeps, max(1, rounds))), contact.REACH * distance
 
     def energy(self, ls: LatticeState) -> float:
