@@ -298,13 +298,11 @@ class MidSurfaceSolver(SubsteppedSolver):
 
     def _contact_rounds(self, v: np.ndarray, contacts: Contacts | None,
                         dt: float) -> tuple[int, float]:
-        """In how many rounds of substeps the step takes the pairs that may touch
-        (:mod:`burnsim.shell.contact`), each round those closer than ``REACH d`` [m] at its
-        start (the second value): enough rounds that no pair, at ``SWEEP`` times its speed
-        apart at the step's start (``v`` (C, 3) [m/s]: room for it to double within the step,
-        as the candidates have), closes more than ``(REACH - 1) d`` in one; one without
-        self-contact, at most one a substep. At the speed at the start alone, the curtain in a
-        20 m/s wind passed through itself at 3.67 s."""
+        """Rounds of substeps for the pairs that may touch (:mod:`burnsim.shell.contact`),
+        each round taking those closer than ``REACH d`` [m] at its start (the second value):
+        so many that no pair, at ``SWEEP`` times its speed apart at the step's start (``v``
+        (C, 3) [m/s]), closes more than ``(REACH - 1) d`` in one; one without self-contact,
+        at most one a substep."""
         if contacts is None:
             return 1, 0.0
         distance = contacts.distance
