@@ -127,7 +127,7 @@ def test_the_rotation_line_runs_along_a_straight_front_ahead_of_it_too(cells):
 
 @pytest.mark.parametrize("cells", [16, 32, 64])
 def test_about_a_round_fire_as_many_lines_run_along_x_as_along_y(cells):
-    # A disc of fire 6 cm across, off the lattice's symmetry lines: by symmetry half of the
+    # A disc of fire 6 cm in radius, off the lattice's symmetry lines: by symmetry half of the
     # heated ring ahead of it (out to 5 cm) turns about lines along Y. The share's own
     # gradient, zero ahead of the front, put 79 / 91 / 95% there on these lattices.
     x, y, spacing = couple_grid(cells)

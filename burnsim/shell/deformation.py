@@ -88,7 +88,7 @@ def axis_along_y(ignited_share: np.ndarray, spacing: tuple[float, float],
     rows, columns = ignited_share.shape
     if min(rows, columns) < 2:
         return np.ones((rows, columns), bool)
-    fine = refinement
+    fine = refinement  # samples a spacing
     y, x = np.meshgrid(np.linspace(0, rows - 1, (rows - 1) * fine + 1),
                        np.linspace(0, columns - 1, (columns - 1) * fine + 1), indexing="ij")
     field = ndimage.map_coordinates(ignited_share.astype(float), [y, x], order=1)
