@@ -12,6 +12,7 @@ from typer.testing import CliRunner
 
 from burnsim import bench
 from burnsim.cli import app
+from burnsim.config.files import load_experiment
 from burnsim.fire.spread import arrival_times
 
 
@@ -105,7 +106,8 @@ def test_the_swing_bench_tables_every_scheme_and_refuses_a_bad_duration():
             if line.startswith("| hard-paper")]
     assert [r[2].strip() for r in rows] == ["symplectic", "implicit", "midsurface"]
     midsurface = rows[2]
-    assert midsurface[1].strip() == "17^2"  # the scene's own lattice
+    own = load_experiment("hard-paper").lattice.nx + 1
+    assert midsurface[1].strip() == f"{own}^2"  # the scene's own lattice
     assert float(midsurface[3].strip(" %")) < 0.5  # no energy gained
     assert midsurface[5].strip() == "0"  # no couple turned over
     assert midsurface[6].strip() == "0"  # nor through the sheet
@@ -128,14 +130,15 @@ def test_the_swing_bench_swings_one_scheme_on_a_lattice_of_its_own():
 def test_the_lattice_bench_runs_a_scene_on_each_lattice_and_gives_the_change():
     """Cloth held by its corners, 1 s on 5^2 and 9^2 couples: it sags on both, turns no
     couple over, does not pass through itself, and each change is the rows' own."""
-    coarse, fine = bench.lattice_rows(["cloth"], [4, 8], seconds=1.0)
+    coarse, fine = bench.lattice_rows(["cloth"], [4, 8], seconds=1.0,
+                                      overrides=("lattice.max_curvature=40",))
     assert (coarse["lattice"], fine["lattice"]) == (5, 9)
     assert coarse["mean_height"] < 0 and fine["mean_height"] < 0
     assert fine["change_mean_height"] == pytest.approx(
         (fine["mean_height"] - coarse["mean_height"]) / abs(fine["mean_height"]))
     assert "change_lift" not in coarse
     assert fine["inverted"] == 0 and fine["crossings"] == 0
-    assert 0.0 <= fine["at_cap"] <= 1.0  # cloth has a max_curvature: the share is measured
+    assert 0.0 <= fine["at_cap"] <= 1.0  # given a max_curvature, the share is measured
     refused = CliRunner().invoke(app, ["bench", "lattice", "cloth", "--lattice", "1"])
     assert refused.exit_code == 2 and "--lattice = 1: allowed range is [2, 256]" in (
         refused.stderr)

@@ -47,16 +47,18 @@ def test_the_lattice_has_the_material_s_stiffness_and_weight(name):
 @pytest.mark.parametrize("name", ["cloth", "paper"])
 def test_a_finer_lattice_or_a_smaller_sheet_is_the_same_material(name):
     base = load_experiment(name)
-    finer = load_experiment(name, ["lattice.nx=32", "lattice.ny=32",
+    twice = 2 * base.lattice.nx
+    finer = load_experiment(name, [f"lattice.nx={twice}", f"lattice.ny={twice}",
                                    "integrator.max_substeps=100000"])
     smaller = load_experiment(name, ["sheet.side=0.1", "ignition.points.0.x=0.05",
                                      "ignition.points.0.y=0.05",
                                      "integrator.max_substeps=100000"])
     for other in (finer, smaller):
         # the between springs tilt by t / h, so a finer lattice's carry a little
-        # less of the stretch, its faces a little more: 2e-4 here
-        assert other.lattice.thickness == pytest.approx(base.lattice.thickness, rel=1e-3)
-        assert other.lattice.Kstructure == pytest.approx(base.lattice.Kstructure, rel=1e-3)
+        # less of the stretch, its faces a little more: under 4e-3 here (cloth's 0.32 mm
+        # faces on the smaller sheet's 3.1 mm spacing)
+        assert other.lattice.thickness == pytest.approx(base.lattice.thickness, rel=5e-3)
+        assert other.lattice.Kstructure == pytest.approx(base.lattice.Kstructure, rel=5e-3)
         # and the sheet stretches as the material does on either (its border aside)
         assert lattice_stretch_stiffness(other) == pytest.approx(
             base.lattice.material.stretch_stiffness, rel=0.05)

@@ -105,15 +105,16 @@ def test_no_couple_turns_over_in_any_scene(runs):
 
 
 def test_the_burning_silk_keeps_every_couple_on_its_side_at_any_curl():
-    """Over 20 s of the burn: at the scene's max_curvature and at 40 /m (a turn of 0.75 rad
-    from one couple to the next, where the two-face symplectic scheme turned couples curled
-    about both axes at once over from 10-12 s), no couple turns over: the midsurface scheme
-    carries the faces along the mid-surface's normal."""
-    for curvature in (20.0, 40.0):
-        config = load_experiment("silk", REDUCED + [f"lattice.max_curvature={curvature}"],
-                                 steps=600)
-        assert config.integrator.scheme == "midsurface"
-        assert simulate(config).metrics["inverted_couples"].max() == 0, curvature
+    """Over 20 s of the burn on a 17^2 lattice, with no cap on the curl (it reaches 81 /m
+    by 20 s, a turn of 1.5 rad from one couple to the next; at 40 /m, 0.75 rad, the two-face
+    symplectic scheme turned couples curled about both axes at once over from 10-12 s), no
+    couple turns over: the midsurface scheme carries the faces along the mid-surface's
+    normal."""
+    config = load_experiment("silk", REDUCED + ["lattice.nx=16", "lattice.ny=16"], steps=600)
+    assert config.integrator.scheme == "midsurface" and config.lattice.max_curvature is None
+    result = simulate(config)
+    assert np.abs(result.state.lattice.curvature).max() > 40.0  # curled past 0.75 rad a spacing
+    assert result.metrics["inverted_couples"].max() == 0
 
 
 def test_cloth_ends_lower_than_paper(runs):
