@@ -147,8 +147,9 @@ def test_run_serve_hosts_the_run_until_stopped(tmp_path):
                 break
         assert f"rerun+http://127.0.0.1:{port}/proxy" in line and f"127.0.0.1:{web}" in line
         got = tmp_path / "viewer.rrd"
+        # its own server on a free port: a viewer left on the default 9876 cannot stop it
         viewer = subprocess.Popen([RERUN, f"rerun+http://127.0.0.1:{port}/proxy", "--save",
-                                   str(got)], stdout=subprocess.DEVNULL,
+                                   str(got), "--port", str(free_port())], stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL, env=dict(os.environ, CI="1"),
                                   start_new_session=True)
         time.sleep(4)
@@ -218,7 +219,8 @@ def test_record_in_a_notebook_shows_a_viewer_that_reads_the_run(tmp_path, monkey
     assert len(shown) == 1  # the cell's viewer, shown before the run streamed to it
     got = tmp_path / "notebook.rrd"
     viewer = subprocess.Popen([RERUN, f"rerun+http://127.0.0.1:{port}/proxy", "--save",
-                               str(got)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               str(got), "--port", str(free_port())],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                               env=dict(os.environ, CI="1"), start_new_session=True)
     time.sleep(4)  # the run is over: the server still holds it for the viewer
     os.killpg(viewer.pid, signal.SIGINT)
