@@ -105,8 +105,8 @@ def test_no_couple_turns_over_in_any_scene(runs):
 
 
 def test_the_burning_silk_keeps_every_couple_on_its_side_at_any_curl():
-    """Over 20 s of the burn on a 17^2 lattice, with no cap on the curl (it reaches 81 /m
-    by 20 s, a turn of 1.5 rad from one couple to the next; at 40 /m, 0.75 rad, the two-face
+    """Over 20 s of the burn on a 17^2 lattice, with no cap on the curl (the scene, on its
+    full cells, reaches 81 /m by 20 s, a turn of 1.5 rad a spacing; at 40 /m, 0.75 rad, the two-face
     symplectic scheme turned couples curled about both axes at once over from 10-12 s), no
     couple turns over: the midsurface scheme carries the faces along the mid-surface's
     normal."""
