@@ -128,7 +128,8 @@ def test_the_midsurface_substeps_part_a_meeting_pair_at_the_restitution_s_share(
     """Two free couples 1.2 cm apart closing at 2 m/s through the midsurface substeps (no
     springs, no forces): they meet the contact's 1 cm once and leave it at ``e`` times
     their closing speed, momentum kept; elastic, their kinetic energy is what it was."""
-    from burnsim.shell.midsurface import NO_WIND, midsurface_substeps
+    from burnsim.shell.midsurface import NO_WIND
+    from burnsim.shell.midsurface_kernel import MidSurfaceStencil, midsurface_substeps
 
     x = np.array([[0.0, 0.0, 0.0], [0.012, 0.0, 0.0]])
     v = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
@@ -136,11 +137,13 @@ def test_the_midsurface_substeps_part_a_meeting_pair_at_the_restitution_s_share(
     momentum_before = (mass[:, None] * v).sum(axis=0)
     energy_before = 0.5 * np.sum(mass * np.sum(v**2, axis=1))
     none = np.zeros((0, 2), np.int64)
-    midsurface_substeps(x, v, np.zeros((2, 3)), 1.0 / mass, np.ones(2), NO_WIND,
-                        np.zeros((0, 3), np.int64), np.zeros(0), np.zeros((0, 3)),
-                        np.zeros((0, 4), np.int64), np.zeros(0), none, np.zeros(0),
-                        np.zeros(0), np.zeros(0, bool), np.array([[0, 1]]), 0.01,
-                        restitution, 30.0, -np.inf, 0.0, 0.0, 1e-4, 100)
+    stencil = MidSurfaceStencil.build(none, np.zeros((0, 3), np.int64),
+                                      np.zeros((0, 4), np.int64), couples=2, columns=2)
+    layout = stencil.lay_out(np.zeros((0, 3), np.int64), np.zeros(0), np.zeros(0),
+                             np.zeros(0, bool), np.zeros(0), np.zeros(0), np.zeros((0, 3)))
+    midsurface_substeps(x, v, np.zeros((2, 3)), 1.0 / mass, np.ones(2), NO_WIND, layout,
+                        np.array([[0, 1]]), 0.01, restitution, 30.0, -np.inf, 0.0, 0.0, 1e-4,
+                        100)
     assert (mass[:, None] * v).sum(axis=0) == pytest.approx(momentum_before, abs=1e-15)
     parting = v[1, 0] - v[0, 0]
     assert parting == pytest.approx(max(2.0 * restitution, (0.01 - 0.0098) * 30.0), rel=0.05)

@@ -12,6 +12,7 @@
   (eqs. 13-15).
 - :mod:`~burnsim.shell.implicit`: the linearised backward Euler step.
 - :mod:`~burnsim.shell.midsurface`: the mid-surface's discrete shell in small steps.
+- :mod:`~burnsim.shell.midsurface_kernel`: its compiled substeps, laid out as stencils.
 - :mod:`~burnsim.shell.frequency`: a bound of its highest frequency, which sets its substeps.
 - :mod:`~burnsim.shell.stencil`: the springs grouped by index offset for the compiled substeps.
 - :mod:`~burnsim.shell.contact`: self-contact between the couples.

@@ -39,16 +39,12 @@ slack one's by ``k``), and the wind's drag rate.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
-from burnsim.shell.contact import parting_speed
-from burnsim.shell.forces import add_midsurface_wind
-from burnsim.shell.ground import friction
 from burnsim.shell.lattice import FLEXION, SHEAR, STRUCTURAL, LatticeModel, area_share
+from burnsim.shell.midsurface_kernel import MidSurfaceStencil, stencil_forces
 
 
 @dataclass(frozen=True)
@@ -94,6 +90,15 @@ class MidSurface:
     cell_springs: np.ndarray
     twist_stiffness: float
     anchors: np.ndarray
+    stencil: MidSurfaceStencil
+
+    def layout(self, stiffness: np.ndarray, rest: np.ndarray, slack: np.ndarray,
+               triple_stiffness: np.ndarray, twist_stiffness: np.ndarray,
+               targets: np.ndarray) -> tuple:
+        """The forces' arrays, as weighted now, in the compiled substeps' slots
+        (:meth:`MidSurfaceStencil.lay_out`)."""
+        return self.stencil.lay_out(self.triples, stiffness, rest, slack, triple_stiffness,
+                                    twist_stiffness, targets)
 
 
 def build_midsurface(lattice: LatticeModel, bending: float, stretch: float,
@@ -163,14 +168,17 @@ def build_midsurface(lattice: LatticeModel, bending: float, stretch: float,
                               shear.get((int(c[1]), int(c[2])), shear.get((int(c[2]),
                                                                           int(c[1]))))]
                              for c in cells], np.int64).reshape(-1, 2)
+    mid_springs = springs[planar].astype(np.int64)
     return MidSurface(
-        springs=springs[planar].astype(np.int64), bottom_spring=planar.astype(np.int64),
+        springs=mid_springs, bottom_spring=planar.astype(np.int64),
         top_spring=top_of(planar), stiffness=per_kind * share,
         triples=triples, triple_axis=along_y.astype(np.int64),
         triple_spring=flexion.astype(np.int64),
         triple_stiffness=triple_stiffness, spacing2=along**2,
         cells=cells.astype(np.int64), cell_springs=cell_springs,
-        twist_stiffness=2.0 * bending / (ax * ay), anchors=anchors)
+        twist_stiffness=2.0 * bending / (ax * ay), anchors=anchors,
+        stencil=MidSurfaceStencil.build(mid_springs, triples, cells.astype(np.int64),
+                                        couples, nx + 1))
 
 
 def bending_energy(x: np.ndarray, mid: MidSurface, triple_stiffness: np.ndarray,
@@ -183,53 +191,6 @@ def bending_energy(x: np.ndarray, mid: MidSurface, triple_stiffness: np.ndarray,
     mixed = x[q[0]] - x[q[1]] - x[q[2]] + x[q[3]]
     return float(0.5 * np.sum(triple_stiffness * np.sum(second**2, axis=1))
                  + 0.5 * np.sum(twist_stiffness * np.sum(mixed**2, axis=1)))
-
-
-@njit(cache=True, error_model="numpy", fastmath=True)
-def _bending_forces(x, triples, triple_stiffness, targets, cells, twist_stiffness, force):
-    for t in range(triples.shape[0]):
-        a, b, c = triples[t, 0], triples[t, 1], triples[t, 2]
-        k = triple_stiffness[t]
-        for axis in range(3):
-            d = k * (x[a, axis] - 2.0 * x[b, axis] + x[c, axis] - targets[t, axis])
-            force[a, axis] -= d
-            force[b, axis] += 2.0 * d
-            force[c, axis] -= d
-    for q in range(cells.shape[0]):
-        p, r, s, u = cells[q, 0], cells[q, 1], cells[q, 2], cells[q, 3]
-        k = twist_stiffness[q]
-        for axis in range(3):
-            d = k * (x[p, axis] - x[r, axis] - x[s, axis] + x[u, axis])
-            force[p, axis] -= d
-            force[r, axis] += d
-            force[s, axis] += d
-            force[u, axis] -= d
-
-
-@njit(cache=True, error_model="numpy", fastmath=True)
-def _forces(x, v, external, wind, triples, triple_stiffness, targets, cells,
-            twist_stiffness, springs, rest, stiffness, slack, force):
-    """The forces of the substep on the couples (C, 3) [N], into ``force``: the outer
-    forces, the wind at the substep's shape and velocity (``wind``: a
-    :class:`MidSurfaceWind`'s arrays, or none), bending, twist and the stretch springs."""
-    force[:] = external
-    columns, rows, area, inverse_mass, velocity, pressure = wind
-    if pressure > 0.0:
-        add_midsurface_wind(x, v, columns, rows, area, inverse_mass, velocity, pressure, force)
-    _bending_forces(x, triples, triple_stiffness, targets, cells, twist_stiffness, force)
-    for s in range(springs.shape[0]):
-        a, b = springs[s, 0], springs[s, 1]
-        dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
-        length = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if slack[s] and length < rest[s]:
-            continue  # char: it holds together, but it crumbles under compression
-        tension = stiffness[s] * (1.0 - rest[s] / max(length, 1e-300))
-        force[a, 0] += tension * dx
-        force[a, 1] += tension * dy
-        force[a, 2] += tension * dz
-        force[b, 0] -= tension * dx
-        force[b, 1] -= tension * dy
-        force[b, 2] -= tension * dz
 
 
 #: The wind of a sheet without one (:func:`wind_arrays`).
@@ -265,93 +226,9 @@ def shell_forces(x: np.ndarray, mid: MidSurface, rest: np.ndarray, stiffness: np
     """The bending, twist and stretch forces (C + G, 3) [N] at positions ``x`` (C + G, 3)
     [m] (the couples, then the anchors), minus the gradient of :func:`bending_energy` and
     the springs' ``k (l - l0)^2 / 2`` (for a ``slack`` spring, only where it is stretched)."""
-    force = np.zeros_like(x)
-    _forces(x, x, np.zeros_like(x), NO_WIND, mid.triples, triple_stiffness, targets,
-            mid.cells, twist_stiffness, mid.springs, rest, stiffness, slack, force)
-    return force
-
-
-@njit(cache=True, error_model="numpy", fastmath=True)
-def _part_touching(x, v, inverse_mass, pairs, distance, restitution, rate):
-    """Contact before a substep's drift: each touching pair closer than ``distance`` [m]
-    gets at least the speed apart along the line between them of
-    :func:`burnsim.shell.contact.parting_speed`, shared by inverse mass."""
-    for p in range(pairs.shape[0]):
-        a, b = pairs[p, 0], pairs[p, 1]
-        wa, wb = inverse_mass[a], inverse_mass[b]
-        dx, dy, dz = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
-        length = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if wa + wb == 0.0 or length >= distance or length == 0.0:
-            continue
-        nx, ny, nz = dx / length, dy / length, dz / length
-        parting = ((v[b, 0] - v[a, 0]) * nx + (v[b, 1] - v[a, 1]) * ny
-                   + (v[b, 2] - v[a, 2]) * nz)
-        wanted = parting_speed(parting, length, distance, restitution, rate)
-        if parting >= wanted:
-            continue
-        impulse = (wanted - parting) / (wa + wb)
-        v[a, 0] -= wa * impulse * nx
-        v[a, 1] -= wa * impulse * ny
-        v[a, 2] -= wa * impulse * nz
-        v[b, 0] += wb * impulse * nx
-        v[b, 1] += wb * impulse * ny
-        v[b, 2] += wb * impulse * nz
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _stop_on_ground(v, i, friction_static, friction_kinetic):
-    """The ground stops couple ``i``'s fall, with its friction on what it stopped
-    (:mod:`burnsim.shell.ground`)."""
-    stopped = max(-v[i, 2], 0.0)
-    v[i, 2] += stopped
-    v[i, 0], v[i, 1] = friction(v[i, 0], v[i, 1], stopped, friction_static, friction_kinetic)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _rest_on_ground(x, v, inverse_mass, ground, friction_static, friction_kinetic):
-    """A couple lying on the ground stops moving into it before it drifts: resting contact
-    at velocity level, so a held sheet does not creep."""
-    for i in range(x.shape[0]):
-        if inverse_mass[i] > 0.0 and x[i, 2] <= ground:
-            _stop_on_ground(v, i, friction_static, friction_kinetic)
-
-
-@njit(cache=True, error_model="numpy", fastmath=True)
-def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, triples,
-                        triple_stiffness, targets, cells, twist_stiffness, springs, rest,
-                        stiffness, slack, contact_pairs, contact_distance,
-                        contact_restitution, contact_rate, ground, friction_static,
-                        friction_kinetic, h, substeps):
-    """``substeps`` velocity-Verlet steps of ``h`` [s] (module docstring), in place on the
-    couples' positions ``x`` and velocities ``v`` (C, 3) [m, m/s]: outer forces
-    ``external`` (C, 3) [N] and the wind on the substep's own shape and velocity (``wind``,
-    :func:`wind_arrays`), ``damping_factor`` (C,) ``1 / (1 + h c / m)`` at each half kick,
-    bending triples and twist cells with their targets, the stretch springs (E, 2) with
-    ``rest`` (E,) [m] and ``stiffness`` (E,) [N/m] (those ``slack`` (E,) pull only), contact
-    pairs held
-    ``contact_distance`` [m] apart (parting with ``contact_restitution`` [1] of their
-    approach speed) and the ground at height ``ground`` [m] for the
-    couples' midpoints, with its friction coefficients (:mod:`burnsim.shell.ground`)."""
-    force = np.empty_like(x)
-    _forces(x, v, external, wind, triples, triple_stiffness, targets, cells,
-            twist_stiffness, springs, rest, stiffness, slack, force)
-    for _ in range(substeps):
-        for i in range(x.shape[0]):
-            for axis in range(3):
-                v[i, axis] = (v[i, axis] + 0.5 * h * inverse_mass[i] * force[i, axis]) * (
-                    damping_factor[i])
-        _part_touching(x, v, inverse_mass, contact_pairs, contact_distance,
-                       contact_restitution, contact_rate)
-        _rest_on_ground(x, v, inverse_mass, ground, friction_static, friction_kinetic)
-        for i in range(x.shape[0]):
-            for axis in range(3):
-                x[i, axis] += h * v[i, axis]
-            if inverse_mass[i] > 0.0 and x[i, 2] < ground:
-                x[i, 2] = ground
-                _stop_on_ground(v, i, friction_static, friction_kinetic)
-        _forces(x, v, external, wind, triples, triple_stiffness, targets, cells,
-                twist_stiffness, springs, rest, stiffness, slack, force)
-        for i in range(x.shape[0]):
-            for axis in range(3):
-                v[i, axis] = (v[i, axis] + 0.5 * h * inverse_mass[i] * force[i, axis]) * (
-                    damping_factor[i])
+    position = np.ascontiguousarray(x.T)
+    force = np.zeros_like(position)
+    stencil_forces(position, position, np.zeros_like(position), NO_WIND,
+                   mid.layout(stiffness, rest, slack, triple_stiffness, twist_stiffness,
+                              targets), force, np.empty_like(position))
+    return np.ascontiguousarray(force.T)

@@ -34,10 +34,10 @@ from burnsim.shell.lattice import LatticeModel
 from burnsim.shell.midsurface import (
     bending_energy,
     build_midsurface,
-    midsurface_substeps,
     wind_arrays,
     wind_rate,
 )
+from burnsim.shell.midsurface_kernel import midsurface_substeps
 from burnsim.shell.state import LatticeState
 
 
@@ -270,12 +270,12 @@ class MidSurfaceSolver(SubsteppedSolver):
         damping = np.full(len(x), 1.0 / (1.0 + 0.5 * h * physics.damping_rate))
         ground = -np.inf if physics.ground is None else physics.ground + 0.5 * thickness
         rounds, reach = self._contact_rounds(v[:couples], contacts, dt)
+        layout = mid.layout(stiffness, rest, slack, triple_stiffness, twist, targets)
         done = 0
         for round_ in range(rounds):
             substeps = (self.substeps * (round_ + 1)) // rounds - done
             midsurface_substeps(
-                x, v, outer, inverse, damping, wind, mid.triples, triple_stiffness, targets,
-                mid.cells, twist, mid.springs, rest, stiffness, slack,
+                x, v, outer, inverse, damping, wind, layout,
                 np.zeros((0, 2), np.int64) if contacts is None
                 else contact.pairs_within(x, contacts.pairs, reach),
                 0.0 if contacts is None else contacts.distance,
