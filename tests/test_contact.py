@@ -176,6 +176,44 @@ def test_candidates_reach_as_far_out_as_the_sheet_moves_in_the_step():
         assert ([0, 1] in pairs.tolist()) == found, speed
 
 
+def test_candidates_are_the_pairs_within_their_two_sweeps():
+    """A cloud of couples at speeds from 1 cm/s to 5 m/s: the candidates are exactly the
+    pairs (at least REST_APART d apart at rest) closer than ``REACH d`` plus both couples'
+    sweeps, ``SWEEP dt`` times their speeds off the median velocity, by brute force."""
+    rng = np.random.default_rng(3)
+    distance, dt, count = 0.007, 1.0 / 30.0, 300
+    mid = rng.uniform(0.0, 0.3, (count, 3)) * np.array([1.0, 1.0, 0.1])
+    rest = rng.uniform(0.0, 0.3, (count, 3))
+    velocity = rng.normal(size=(count, 3)) * rng.choice([0.01, 0.1, 1.0, 5.0], (count, 1))
+    sweep = contact.SWEEP * dt * np.linalg.norm(velocity - np.median(velocity, axis=0),
+                                                axis=1)
+    apart = np.linalg.norm(mid[:, None] - mid[None], axis=2)
+    apart_at_rest = np.linalg.norm(rest[:, None] - rest[None], axis=2)
+    close = ((apart < contact.REACH * distance + sweep[:, None] + sweep[None])
+             & (apart_at_rest >= contact.REST_APART * distance))
+    expected = {(a, b) for a, b in zip(*np.nonzero(np.triu(close, 1)), strict=True)}
+    pairs = contact.candidate_pairs(mid, rest, distance, velocity, dt)
+    assert len(pairs) == len(expected) > 1000
+    assert {tuple(p) for p in pairs.tolist()} == expected
+
+
+def test_a_piece_falling_away_keeps_no_pairs_with_the_sheet_it_left():
+    """A held sheet of 20 couples at rest and a piece of 5 a metre below it, falling at
+    10 m/s: the piece sweeps 0.67 m in a step, short of the sheet, so no pair joins the two
+    (one reach for every pair, from twice the widest speed off the mean, would have
+    reached across)."""
+    distance, dt = 0.01, 1.0 / 30.0
+    sheet = np.stack([np.arange(20) * 0.05, np.zeros(20), np.zeros(20)], axis=1)
+    piece = np.stack([np.arange(5) * 0.05, np.zeros(5), np.full(5, -1.0)], axis=1)
+    mid = np.concatenate([sheet, piece])
+    velocity = np.zeros_like(mid)
+    velocity[20:, 2] = -10.0
+    pairs = contact.candidate_pairs(mid, mid, distance, velocity, dt)
+    assert not ((pairs[:, 0] < 20) & (pairs[:, 1] >= 20)).any()
+    widest = np.linalg.norm(velocity - velocity.mean(axis=0), axis=1).max()
+    assert contact.SWEEP * 2.0 * widest * dt > 1.0
+
+
 def test_the_midsurface_scheme_steps_a_fast_pair_in_rounds_of_a_reach_each():
     """Each round of substeps takes the pairs within reach at its start, so many rounds
     that no pair closes more than ``(REACH - 1) d`` in one at twice its speed at the step's

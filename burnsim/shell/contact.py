@@ -14,22 +14,23 @@ couple passes through a flat cell of four others only where it comes within
 ``spacing / sqrt(2)`` of one of them, so at ``d >= spacing / sqrt(2)`` no couple
 slips through a flat layer of the sheet.
 
-At the start of a step the pairs that may touch within it are found (a k-d tree): those
-closer than ``REACH * d``, and as much farther as the sheet's couples close in the step
-(``SWEEP`` times it), at their speeds now. The midsurface scheme steps them in rounds of
-substeps, each taking those closer than ``REACH * d`` at its start, so short that no pair
-closes more than ``(REACH - 1) d`` in one at ``SWEEP`` times its speed now; pairs found
-within ``REACH * d`` at the step's start alone missed the fold of a curtain thrown up by a
-gust, its cloth moving ten times that in a step. In every substep of the symplectic and
-midsurface schemes, after the velocity update, each such pair closer than ``d`` gets at
-least the speed apart along the line between them that parts them to ``d`` within a step
-``dt``, ``(d - |x_b - x_a|) / dt``, and at least ``e`` times the speed at which it was
-closing (``e`` the restitution, :attr:`burnsim.config.Lattice.contact_restitution`): at
-``e = 0`` an approach stops (no bounce) and an overlap opens over a step; at ``e = 1`` the pair
-parts as fast as it met, and the contact takes no energy. Each impulse is shared by the
-couples' inverse masses, equal and opposite, so momentum is kept; there is no friction. Only
-velocities change, and in every substep: a couple moved in a jump, or pushed once a step,
-would set its stiff springs ringing or be pulled back by them within the step.
+At the start of a step the pairs that may touch within it are found (k-d trees): those
+closer than ``REACH * d``, and as much farther as the pair's two couples move off the
+sheet's median velocity in the step (``SWEEP`` times it), at their speeds now. The midsurface scheme
+steps them in rounds of substeps, each taking those closer than ``REACH * d`` at its start,
+so short that no pair closes more than ``(REACH - 1) d`` in one at ``SWEEP`` times its speed
+now; pairs found within ``REACH * d`` at the step's start alone missed the fold of a curtain
+thrown up by a gust, its cloth moving ten times that in a step. In every substep of the
+symplectic and midsurface schemes, after the velocity update, each such pair closer than
+``d`` gets at least the speed apart along the line between them that parts them to ``d``
+within a step ``dt``, ``(d - |x_b - x_a|) / dt``, and at least ``e`` times the speed at
+which it was closing (``e`` the restitution,
+:attr:`burnsim.config.Lattice.contact_restitution`): at ``e = 0`` an approach stops (no
+bounce) and an overlap opens over a step; at ``e = 1`` the pair parts as fast as it met, and
+the contact takes no energy. Each impulse is shared by the couples' inverse masses, equal
+and opposite, so momentum is kept; there is no friction. Only velocities change, and in
+every substep: a couple moved in a jump, or pushed once a step, would set its stiff springs
+ringing or be pulled back by them within the step.
 """
 
 from __future__ import annotations
@@ -57,16 +58,54 @@ SWEEP = 2.0
 def candidate_pairs(mid: np.ndarray, rest_mid: np.ndarray, distance: float,
                     velocity: np.ndarray | None = None, dt: float = 0.0) -> np.ndarray:
     """Pairs (K, 2) int64 of couples at least ``REST_APART * distance`` apart at rest that
-    may touch within a step ``dt`` [s]: closer than ``REACH * distance`` [m] now, plus, at
-    ``velocity`` (C, 3) [m/s], ``SWEEP`` times as far as two couples close in the step at
-    twice the widest speed off the sheet's mean (none without it). ``mid`` (C, 3) [m] the
-    couples' midpoints, ``rest_mid`` (C, 3) [m] at rest."""
+    may touch within a step ``dt`` [s]: closer now than ``REACH * distance`` [m] plus each
+    couple's sweep, ``SWEEP`` times as far as it moves in the step at ``velocity`` (C, 3)
+    [m/s] off the couples' median velocity (none without it). Two couples close at most
+    the sum of their speeds off any common velocity, so every pair that closes in the step
+    less than ``SWEEP`` times as fast as it does now is among them; the median (of each
+    component) leaves the large sweeps to a piece that falls away, not to the sheet it
+    leaves, as a mean between the two would. ``mid`` (C, 3) [m] the
+    couples' midpoints, ``rest_mid`` (C, 3) [m] at rest.
+
+    A piece cut loose and falling away keeps its pairs to the sheet it leaves only while
+    it is within its sweep of it: the couples are searched in classes of sweep (up to the
+    reach, then each class up to twice the last), each pair of classes out to the reach and
+    both classes' widest sweeps, and the pairs found kept where they are within their own
+    two sweeps."""
     reach = REACH * distance
+    sweep = np.zeros(len(mid))
     if velocity is not None:
-        spread = np.linalg.norm(velocity - velocity.mean(axis=0), axis=1).max(initial=0.0)
-        reach += SWEEP * 2.0 * spread * dt
-    near = cKDTree(mid).query_pairs(reach, output_type="ndarray")
-    return _apart_at_rest(rest_mid, near.astype(np.int64).reshape(-1, 2), distance)
+        sweep = SWEEP * np.linalg.norm(velocity - np.median(velocity, axis=0), axis=1) * dt
+    classes = np.ceil(np.log2(np.maximum(sweep, reach) / reach)).astype(np.int64)
+    members = [np.flatnonzero(classes == k) for k in np.unique(classes)]
+    trees = [cKDTree(mid[m]) for m in members]
+    widest = [sweep[m].max() for m in members]
+    found = []
+    for k, (tree_k, members_k) in enumerate(zip(trees, members, strict=True)):
+        for m in range(k + 1):
+            radius = reach + widest[k] + widest[m]
+            if m == k:
+                near = tree_k.query_pairs(radius, output_type="ndarray").reshape(-1, 2)
+            else:
+                records = tree_k.sparse_distance_matrix(trees[m], radius,
+                                                        output_type="ndarray")
+                near = np.stack([records["i"], records["j"]], axis=1)
+            found.append(np.stack([members_k[near[:, 0]], members[m][near[:, 1]]], axis=1))
+    pairs = np.sort(np.concatenate(found).astype(np.int64), axis=1)
+    return _apart_at_rest(rest_mid, _within_sweeps(mid, pairs, reach, sweep), distance)
+
+
+@njit(cache=True, error_model="numpy")
+def _within_sweeps(x, pairs, reach, sweep):
+    """The ``pairs`` (K, 2) of rows of ``x`` (C, 3) [m] closer than ``reach`` [m] and both
+    couples' ``sweep`` (C,) [m]."""
+    keep = np.zeros(pairs.shape[0], np.bool_)
+    for p in range(pairs.shape[0]):
+        a, b = pairs[p, 0], pairs[p, 1]
+        limit = reach + sweep[a] + sweep[b]
+        keep[p] = ((x[b, 0] - x[a, 0]) ** 2 + (x[b, 1] - x[a, 1]) ** 2
+                   + (x[b, 2] - x[a, 2]) ** 2) < limit * limit
+    return pairs[keep]
 
 
 @njit(cache=True, error_model="numpy")
