@@ -153,3 +153,25 @@ def test_the_lattice_bench_takes_overrides_to_every_run_and_refuses_bad_ones_fir
                                        "integrator.max_substeps=0"])
     assert refused.exit_code == 2 and "Traceback" not in refused.output
     assert "integrator.max_substeps = 0" in refused.stderr
+
+
+def test_the_scene_bench_tables_each_named_scene_and_refuses_bad_counts():
+    """``burnsim bench scenes``: one row per named experiment, its steps/s positive and its
+    processes' shares of the step adding to at most the whole; a count out of range, or a
+    name that is no experiment, is one line and exit 2."""
+    done = CliRunner().invoke(app, ["bench", "scenes", "curtain", "spread-circle", "--steps",
+                                    "5", "--repeats", "1", "--no-record"])
+    assert done.exit_code == 0, done.output
+    rows = [line.split("|")[1:-1] for line in done.output.splitlines()
+            if line.startswith("| ") and not line.startswith("| experiment")]
+    assert [row[0].strip() for row in rows] == ["curtain", "spread-circle"]
+    for row in rows:
+        assert float(row[1]) > 0.0
+        shares = [float(cell.strip().rstrip("%")) for cell in row[2:] if cell.strip() != "-"]
+        assert 0 < sum(shares) <= 100 + len(shares)  # each rounded to a per cent
+    for args, message in ((["--steps", "0"], "--steps = 0: allowed range is [1, 100000]"),
+                          (["--repeats", "21"], "--repeats = 21: allowed range is [1, 20]"),
+                          (["nope"], "nope: unknown experiment")):
+        refused = CliRunner().invoke(app, ["bench", "scenes", *args])
+        assert refused.exit_code == 2 and message in refused.output
+        assert "Traceback" not in refused.output

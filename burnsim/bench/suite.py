@@ -208,20 +208,25 @@ def material_swing_table(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
              for r in rows])
 
 
+def scene_table(rows: list[dict], record: bool = True) -> tuple[list[str], list[list[str]]]:
+    """Each experiment's steps/s, its step's share per process and (``record``) what a
+    recording adds: header and cells."""
+    processes = [p for p in PROCESSES if p != "recording"]
+    return (["experiment", "steps/s", *processes, *(["recording"] if record else [])], [
+        [r["experiment"], f"{r['steps_per_s']:.1f}",
+         *[f"{100 * r['shares'][p]:.0f}%" if p in r["shares"] else "-" for p in processes],
+         *([f"{100 * r['recording_overhead']:+.0f}%"] if record else [])] for r in rows])
+
+
 def scene_section(suite: Suite, names: list[str]) -> Section:
     rows = scene_rows(names, suite.scene_steps, repeats=suite.repeats)
-    processes = [p for p in PROCESSES if p != "recording"]
     return Section(
         "scenes", "Scenes: every experiment's steps/s and where its step goes",
         f"{suite.scene_steps} steps of each experiment without a recording (median of "
         f"{suite.repeats} runs); the share of the step per process from a profiled run "
         "(FFD includes the cells' normals and eq. (1)'s speed); what writing the recording "
         "adds to the wall time.",
-        markdown_table(["experiment", "steps/s", *processes, "recording"], [
-            [r["experiment"], f"{r['steps_per_s']:.1f}",
-             *[f"{100 * r['shares'][p]:.0f}%" if p in r["shares"] else "-" for p in processes],
-             f"{100 * r['recording_overhead']:+.0f}%"] for r in rows]),
-        rows)
+        markdown_table(*scene_table(rows)), rows)
 
 
 def scaling_section(suite: Suite) -> Section:

@@ -304,3 +304,40 @@ def bench_lattice(
     typer.echo(f"each scene run whole at {settings}, no recording; in brackets, the "
                "change from the row before over this row's value")
     typer.echo(bench.markdown_table(*lattice_table(rows)))
+
+
+@bench_app.command("scenes", short_help="each experiment's steps/s and where its step goes")
+def bench_scenes(
+    names: Annotated[list[str] | None, typer.Argument(
+        help="experiments (default: every one)")] = None,
+    steps: Annotated[int, typer.Option("--steps", help="steps of each run, range [1, "
+                                       "100000]")] = 900,
+    repeats: Annotated[int, typer.Option("--repeats", help="timed runs of each, their "
+                                         "median reported, range [1, 20]")] = 3,
+    record: Annotated[bool, typer.Option("--record/--no-record", help="also time each "
+                                         "run writing a recording")] = True,
+) -> None:
+    """The full suite's scene table alone: each experiment's first ``--steps`` steps
+    without a recording (the median of ``--repeats`` runs, after an untimed one that
+    compiles the kernels), the share of its step in each process from one profiled run, and
+    what writing a recording adds."""
+    from burnsim import bench
+    from burnsim.bench.suite import scene_table
+    from burnsim.config.files import experiment_names, load_experiment
+
+    if not 1 <= steps <= 100_000:
+        raise fail(f"--steps = {steps}: allowed range is [1, 100000]")
+    if not 1 <= repeats <= 20:
+        raise fail(f"--repeats = {repeats}: allowed range is [1, 20]")
+    chosen = names or experiment_names()
+    for name in chosen:
+        try:
+            load_experiment(name)
+        except BurnsimError as exc:
+            raise fail(str(exc)) from None
+    rerun_logs(False)
+    rows = bench.scene_rows(chosen, steps, record=record, repeats=repeats)
+    typer.echo(f"{steps} steps of each experiment, no recording, median of {repeats} "
+               f"run{'s' if repeats > 1 else ''}; the step's share per process from a "
+               "profiled run")
+    typer.echo(bench.markdown_table(*scene_table(rows, record)))
