@@ -75,7 +75,10 @@ def candidate_pairs(mid: np.ndarray, rest_mid: np.ndarray, distance: float,
     reach = REACH * distance
     sweep = np.zeros(len(mid))
     if velocity is not None:
-        sweep = SWEEP * np.linalg.norm(velocity - np.median(velocity, axis=0), axis=1) * dt
+        speed = np.linalg.norm(velocity - np.median(velocity, axis=0), axis=1)
+        # a couple gone non-finite (a run blowing up, which the step's check then stops)
+        # is looked for within the reach alone
+        sweep = SWEEP * np.where(np.isfinite(speed), speed, 0.0) * dt
     classes = np.ceil(np.log2(np.maximum(sweep, reach) / reach)).astype(np.int64)
     members = [np.flatnonzero(classes == k) for k in np.unique(classes)]
     trees = [cKDTree(mid[m]) for m in members]

@@ -112,7 +112,7 @@ class MidSurfaceStencil:
                 np.ascontiguousarray(targets[self.anchored]))
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(cache=True, error_model="numpy")
 def _add_springs(x, offsets, stiffness, rest, slack, force, scratch):
     """The stretch springs' ``k (1 - l0 / l) (x_b - x_a)`` on their ends, into ``force``
     (3, N) [N] from positions ``x`` (3, N) [m]; a ``slack`` one pulls only. (Each pass
@@ -144,7 +144,7 @@ def _add_springs(x, offsets, stiffness, rest, slack, force, scratch):
                 second[c] -= pull[c]
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(cache=True, error_model="numpy")
 def _add_bending(x, offsets, stiffness, targets, columns, twist_stiffness, anchored,
                  anchored_stiffness, anchored_targets, force, scratch):
     """Bending ``-k_b (x_a - 2 x_b + x_c - target)`` on each triple's ends (twice, and
@@ -194,7 +194,7 @@ def _add_bending(x, offsets, stiffness, targets, columns, twist_stiffness, ancho
             force[axis, c] -= d
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(cache=True, error_model="numpy")
 def stencil_forces(x, v, external, wind, layout, force, scratch):
     """The forces of the substep on the couples and anchors (3, N) [N], into ``force``: the
     outer forces ``external`` (3, N), the wind at the substep's shape and velocity
@@ -213,7 +213,7 @@ def stencil_forces(x, v, external, wind, layout, force, scratch):
     _add_springs(x, spring_offsets, spring_k, spring_rest, spring_slack, force, scratch)
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(cache=True, error_model="numpy")
 def _part_touching(x, v, inverse_mass, pairs, distance, restitution, rate):
     """Contact before a substep's drift, on positions and velocities (3, N): each touching
     pair closer than ``distance`` [m] gets at least the speed apart along the line between
@@ -249,7 +249,7 @@ def _stop_on_ground(v, i, friction_static, friction_kinetic):
     v[0, i], v[1, i] = friction(v[0, i], v[1, i], stopped, friction_static, friction_kinetic)
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(cache=True, error_model="numpy")
 def _kick(v, force, inverse_mass, damping_factor, half):
     """Half a substep's kick ``v <- (v + half F / m) / (1 + half c / m)``, (3, N)."""
     for axis in range(3):
@@ -258,7 +258,7 @@ def _kick(v, force, inverse_mass, damping_factor, half):
                 damping_factor[i])
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(cache=True, error_model="numpy")
 def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, layout,
                         contact_pairs, contact_distance, contact_restitution, contact_rate,
                         ground, friction_static, friction_kinetic, h, substeps):

@@ -307,6 +307,8 @@ class MidSurfaceSolver(SubsteppedSolver):
             return 1, 0.0
         distance = contacts.distance
         closing = contact.fastest_closing(np.ascontiguousarray(v), contacts.pairs)
+        if not math.isfinite(closing):  # a run blowing up: the step's check stops it
+            return 1, contact.REACH * distance
         rounds = math.ceil(contact.SWEEP * closing * dt / ((contact.REACH - 1.0) * distance))
         return int(min(self.substeps, max(1, rounds))), contact.REACH * distance
 
