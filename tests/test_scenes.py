@@ -52,8 +52,8 @@ def lift_at(result, seconds):
 
 def test_paper_curls_up_from_its_table_and_the_curl_stays(paper):
     lift = paper.metrics["lift"]
-    # the rim rises 3 cm off the table by 10 s (5.2 cm on these coarser cells, 6.1 on the
-    # scene's; seeds 1-3 of the scene 3.0-8.8)
+    # the rim rises 3 cm off the table by 10 s (4.4 cm on these coarser cells, 5.0 on the
+    # scene's; seeds 1-3 of the scene 2.5-6.2)
     assert lift_at(paper, 10) >= 0.03
     # The curl stays when the fire has gone: the rim still stands that high at the end. Not
     # half its fullest: a flap that snaps up to the fullest may fall back, and how far is as
@@ -76,7 +76,7 @@ def test_paper_curl_does_not_depend_on_dt():
     half the step, with the flames as fixed points (no particles' noise), up to 3 s. Later
     the inextensible sheet, curled about both axes round the fire, buckles off the table,
     and which way and when it snaps is as sensitive to dt as to the particles' seed (the
-    scene's lift at 10 s: 3.0-8.8 cm over three seeds), so no later time is compared."""
+    scene's lift at 10 s: 2.5-6.2 cm over three seeds), so no later time is compared."""
     flames = PAPER + ["lattice.heat_source='flame_points'", "recording.frame_rate=30"]
     coarse = simulate(load_experiment("paper", flames, steps=90))
     fine = simulate(load_experiment("paper", flames + [f"dt={coarse.model.dt / 2!r}"],

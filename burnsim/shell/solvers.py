@@ -1,12 +1,11 @@
 """The lattice's solvers: one object per scheme, chosen once from the lattice's constants.
 
-A solver advances a lattice state by one step,
-``solver.step(state_in, state_out, control, contacts, dt)``, as a physics engine's
-solvers do: ``state_out`` may be ``state_in`` (in place), ``control`` holds the outer
-forces of the step (:class:`Control`), ``contacts`` the couple pairs that may touch
-(:class:`Contacts`, or None). A solver owns its scratch (the implicit scheme's
-factorisation, the symplectic scheme's frequency estimate); the state holds only the
-lattice. :func:`make_solver` is the one place a scheme's name is read.
+A solver advances a lattice state by one step, ``solver.step(state_in, state_out, control,
+contacts, dt)``, as a physics engine's solvers do: ``state_out`` may be ``state_in`` (in
+place), ``control`` holds the step's outer forces (:class:`Control`), ``contacts`` the couple
+pairs that may touch (:class:`Contacts`, or None). A solver owns its scratch (the implicit
+scheme's factorisation, the symplectic scheme's frequency estimate); the state holds only
+the lattice. :func:`make_solver` is the one place a scheme's name is read.
 """
 
 from __future__ import annotations
@@ -31,12 +30,7 @@ from burnsim.shell.integrators import (
     symplectic_step,
 )
 from burnsim.shell.lattice import LatticeModel
-from burnsim.shell.midsurface import (
-    bending_energy,
-    build_midsurface,
-    wind_arrays,
-    wind_rate,
-)
+from burnsim.shell.midsurface import bending_energy, build_midsurface, wind_arrays, wind_rate
 from burnsim.shell.midsurface_kernel import midsurface_substeps
 from burnsim.shell.state import LatticeState
 
