@@ -123,15 +123,9 @@ def _apart_at_rest(rest, pairs, distance):
     return pairs[keep]
 
 
-@njit(cache=True, error_model="numpy")
-def pairs_within(x, pairs, reach):
+def pairs_within(x: np.ndarray, pairs: np.ndarray, reach: float) -> np.ndarray:
     """The ``pairs`` (K, 2) of rows of ``x`` (C, 3) [m] closer than ``reach`` [m]."""
-    keep = np.zeros(pairs.shape[0], np.bool_)
-    for p in range(pairs.shape[0]):
-        a, b = pairs[p, 0], pairs[p, 1]
-        keep[p] = ((x[b, 0] - x[a, 0]) ** 2 + (x[b, 1] - x[a, 1]) ** 2
-                   + (x[b, 2] - x[a, 2]) ** 2) < reach * reach
-    return pairs[keep]
+    return _within_sweeps(x, pairs, reach, np.zeros(len(x)))
 
 
 @njit(cache=True, error_model="numpy")
