@@ -89,16 +89,37 @@ def axis_along_y(ignited_share: np.ndarray, spacing: tuple[float, float],
     if min(rows, columns) < 2:
         return np.ones((rows, columns), bool)
     fine = refinement  # samples a spacing
-    y, x = np.meshgrid(np.linspace(0, rows - 1, (rows - 1) * fine + 1),
-                       np.linspace(0, columns - 1, (columns - 1) * fine + 1), indexing="ij")
-    field = ndimage.map_coordinates(ignited_share.astype(float), [y, x], order=1)
+    field = _bilinear_samples(ignited_share.astype(float), fine)
     step = (spacing[1] / fine, spacing[0] / fine)
     front = field >= 0.5
     if front.any() and not front.all():
         field = (ndimage.distance_transform_edt(~front, sampling=step)
                  - ndimage.distance_transform_edt(front, sampling=step))
-    along_y, along_x = np.gradient(field, *step)
-    return np.abs(along_x[::fine, ::fine]) >= np.abs(along_y[::fine, ::fine])
+    along_y = _gradient_at_couples(field, step[0], fine, axis=0)
+    along_x = _gradient_at_couples(field, step[1], fine, axis=1)
+    return np.abs(along_x) >= np.abs(along_y)
+
+
+def _bilinear_samples(values: np.ndarray, fine: int) -> np.ndarray:
+    """``values`` (R, C) interpolated bilinearly at ``fine`` samples a spacing:
+    ``((R - 1) fine + 1, (C - 1) fine + 1)``, the couples at every ``fine``-th sample."""
+    share = np.arange(fine) / fine
+    for axis in (1, 0):
+        moved = np.moveaxis(values, axis, -1)
+        between = (moved[..., :-1, None] * (1.0 - share)
+                   + moved[..., 1:, None] * share).reshape(*moved.shape[:-1], -1)
+        values = np.moveaxis(np.concatenate([between, moved[..., -1:]], axis=-1), -1, axis)
+    return values
+
+
+def _gradient_at_couples(field: np.ndarray, step: float, fine: int, axis: int) -> np.ndarray:
+    """``field``'s derivative along ``axis`` at every ``fine``-th sample of both axes (the
+    couples): central differences over ``step`` [m], one-sided at the borders."""
+    moved = np.moveaxis(field, axis, 0)[:, ::fine]
+    at = np.arange(0, len(moved), fine)
+    ahead, behind = np.minimum(at + 1, len(moved) - 1), np.maximum(at - 1, 0)
+    derivative = (moved[ahead] - moved[behind]) / ((ahead - behind) * step)[:, None]
+    return np.moveaxis(derivative, 0, axis)
 
 
 def accumulate_curvature(curvature: np.ndarray, strain_difference: np.ndarray,

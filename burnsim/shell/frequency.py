@@ -35,18 +35,16 @@ def _largest_eigenvalue(a00, a01, a02, a11, a12, a22):
 
 
 @njit(cache=True, error_model="numpy")
-def _split(inverse_mass, points, weights, power, scale):
-    """Into ``scale`` (P,): ``|c_i| / (m_i s_i) sum_j |c_j| s_j`` over the term's free
-    ``points`` (P,) with ``|c_j|`` = ``weights``, ``s_j = m_j^-power`` (zero for a held
-    point) (:func:`frequency_bound`)."""
+def _split(points, weights, share, rest_share, scale):
+    """Into ``scale`` (P,): ``|c_i| / (m_i s_i) sum_j |c_j| s_j`` over the term's
+    ``points`` (P,) with ``|c_j|`` = ``weights``, ``s_j = m_j^-power`` (``share``, zero for
+    a held point) and ``1 / (m_i s_i)`` (``rest_share``, zero for a held point)
+    (:func:`frequency_bound`)."""
     total = 0.0
     for j in range(points.shape[0]):
-        inverse = inverse_mass[points[j]]
-        if inverse > 0.0:
-            total += weights[j] * inverse**power
+        total += weights[j] * share[points[j]]
     for j in range(points.shape[0]):
-        inverse = inverse_mass[points[j]]
-        scale[j] = weights[j] * inverse ** (1.0 - power) * total if inverse > 0.0 else 0.0
+        scale[j] = weights[j] * rest_share[points[j]] * total
 
 
 @njit(cache=True, error_model="numpy")
@@ -55,6 +53,11 @@ def _bound(x, springs, rest, stiffness, slack, triples, triple_stiffness, cells,
     """``max_i lambda_max(Q_i) / m_i`` [1/s^2] for the split ``m^-power``
     (:func:`frequency_bound`)."""
     points = x.shape[0]
+    share, rest_share = np.zeros(points), np.zeros(points)
+    for i in range(points):
+        if inverse_mass[i] > 0.0:
+            share[i] = inverse_mass[i] ** power
+            rest_share[i] = inverse_mass[i] ** (1.0 - power)
     tensor = np.zeros((points, 6))  # Q_i / m_i: xx, xy, xz, yy, yz, zz
     scale = np.empty(4)
     ends = np.ones(2)
@@ -66,7 +69,7 @@ def _bound(x, springs, rest, stiffness, slack, triples, triple_stiffness, cells,
         across = 1.0 - rest[e] / length
         across = min(max(across, 0.0), 1.0) if slack[e] else abs(across)
         k = stiffness[e]
-        _split(inverse_mass, springs[e], ends, power, scale)
+        _split(springs[e], ends, share, rest_share, scale)
         for end in range(2):
             i, c = springs[e, end], k * scale[end]
             if c == 0.0:
@@ -80,12 +83,12 @@ def _bound(x, springs, rest, stiffness, slack, triples, triple_stiffness, cells,
     diagonal = np.zeros(points)
     middle = np.array([1.0, 2.0, 1.0])
     for t in range(triples.shape[0]):
-        _split(inverse_mass, triples[t], middle, power, scale)
+        _split(triples[t], middle, share, rest_share, scale)
         for end in range(3):
             diagonal[triples[t, end]] += triple_stiffness[t] * scale[end]
     corners = np.ones(4)
     for q in range(cells.shape[0]):
-        _split(inverse_mass, cells[q], corners, power, scale)
+        _split(cells[q], corners, share, rest_share, scale)
         for corner in range(4):
             diagonal[cells[q, corner]] += twist_stiffness[q] * scale[corner]
     highest = 0.0

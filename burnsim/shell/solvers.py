@@ -374,6 +374,8 @@ class MidSurfaceSolver(SubsteppedSolver):
         share = material_share(ls.couple_burnt_cells, lattice.couple_cells)[:lattice.couples]
         grid = x.reshape(*shape, 3)
         live, defined = sheet_normals(grid, share.reshape(shape) >= LIVE_SPRING)
+        if defined.all():
+            return live.reshape(-1, 3)
         every, _ = sheet_normals(grid, np.ones(shape, bool))
         return np.where(defined[..., None], live, every).reshape(-1, 3)
 
