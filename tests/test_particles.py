@@ -155,3 +155,37 @@ def test_the_visible_flame_stands_a_few_centimetres_high(name):
     visible, plume = plume_rise(name)
     assert 0.03 <= visible <= 0.15, visible
     assert visible < plume <= 0.3, plume
+
+
+def heat_over(seconds: float, dt: float) -> float:
+    """The eq. (2) heat (with ``Ct = 1``) that the fire particles of a burning flat sheet
+    give 400 points 2 mm over it in ``seconds`` [s], stepped at ``dt`` [s]."""
+    from burnsim.config.files import load_experiment
+    from burnsim.run.model import build_model
+    from burnsim.run.state import initial_state
+    from burnsim.run.step import step
+
+    config = load_experiment("spread-circle", ["sheet.cells=64", f"dt={dt}",
+                                               "particles.emission_rate=40"],
+                             steps=round(seconds / dt))
+    model = build_model(config, np.random.default_rng(config.seed))
+    state = initial_state(model, np.random.default_rng(config.seed))
+    grid = np.linspace(0.3, 0.7, 20) * model.grid.cols * model.grid.spacing
+    probes = np.array([[x, y, 0.002] for x in grid for y in grid])
+    total = 0.0
+    for _ in range(config.total_steps):
+        step(model, state)
+        total += heat_to_vertices(state.particles, model.particles, probes, 1.0, 0.01,
+                                  dt).sum()
+    return total
+
+
+def test_the_particles_heat_does_not_depend_on_the_step():
+    """Eq. (2)'s heat over 3 s, taken at each step's end from the particles alive then, is
+    the same at a third of the dt: a particle born within a step is as old as the time
+    since its birth, so its first, hottest moments are heated too (moved one step too far,
+    the newborn particles left them out: 20% less heat at 1/30 s than at 1/90 s). What is
+    left is the burning area's growth: a cell that ignites within a step emits over all of
+    it (2.6% here by 3 s, 7.7% by 1 s, as the disc of fire grows)."""
+    coarse, fine = heat_over(3.0, 1.0 / 30.0), heat_over(3.0, 1.0 / 90.0)
+    assert coarse == pytest.approx(fine, rel=0.05), (coarse, fine)

@@ -52,8 +52,8 @@ def lift_at(result, seconds):
 
 def test_paper_curls_up_from_its_table_and_the_curl_stays(paper):
     lift = paper.metrics["lift"]
-    # the rim rises 3 cm off the table by 10 s (4.4 cm on these coarser cells, 5.0 on the
-    # scene's; seeds 1-3 of the scene 2.5-6.2)
+    # the rim rises 3 cm off the table by 10 s (4.8 cm on the scene's cells; seeds 1-3 of
+    # the scene 4.8-7.3)
     assert lift_at(paper, 10) >= 0.03
     # The curl stays when the fire has gone: the rim still stands that high at the end. Not
     # half its fullest: a flap that snaps up to the fullest may fall back, and how far is as
@@ -76,7 +76,7 @@ def test_paper_curl_does_not_depend_on_dt():
     half the step, with the flames as fixed points (no particles' noise), up to 3 s. Later
     the inextensible sheet, curled about both axes round the fire, buckles off the table,
     and which way and when it snaps is as sensitive to dt as to the particles' seed (the
-    scene's lift at 10 s: 2.5-6.2 cm over three seeds), so no later time is compared."""
+    scene's lift at 10 s: 4.8-7.3 cm over three seeds), so no later time is compared."""
     flames = PAPER + ["lattice.heat_source='flame_points'", "recording.frame_rate=30"]
     coarse = simulate(load_experiment("paper", flames, steps=90))
     fine = simulate(load_experiment("paper", flames + [f"dt={coarse.model.dt / 2!r}"],
@@ -86,6 +86,20 @@ def test_paper_curl_does_not_depend_on_dt():
     assert curl[1] == pytest.approx(curl[0], rel=0.03)
     assert lift_at(coarse, 3) > 0.01
     assert lift_at(fine, 3) == pytest.approx(lift_at(coarse, 3), rel=0.1)
+
+
+def test_the_boards_curl_under_its_flames_does_not_depend_on_dt():
+    """Heated by its fire particles (the scene's own flames, noise and all), the board's
+    curl by 3 s, while it still lies flat, is the same at half the step: within 2% over
+    seeds 1 and 2. It grew by 23% at half the step while the particles born within a
+    step were moved a step too far, and missed their first, hottest moments
+    (tests/test_particles.py)."""
+    coarse = simulate(load_experiment("hard-paper", ["recording.frame_rate=30"], steps=90))
+    fine = simulate(load_experiment("hard-paper", ["recording.frame_rate=30",
+                                                   f"dt={coarse.model.dt / 2!r}"], steps=180))
+    curl = [np.abs(run.state.lattice.curvature).sum() for run in (coarse, fine)]
+    assert curl[0] > 100.0  # 1/m summed over the couples: it has curled
+    assert curl[1] == pytest.approx(curl[0], rel=0.05)
 
 
 def test_paper_curl_comes_from_the_heat(paper):

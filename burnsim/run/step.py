@@ -42,9 +42,18 @@ def check_finite(model: Model, state: State) -> None:
 
 
 def flames(model: Model, state: State, dt: float) -> None:
-    """Fire particles: emitted from the burning faces (a flat sheet's cells, or the
-    lattice's :func:`~burnsim.run.coupling.burning_faces`), moved, cooled."""
+    """Fire particles at the step's end: those alive moved and cooled over the step, then
+    those born within it emitted from the burning faces (a flat sheet's cells, or the
+    lattice's :func:`~burnsim.run.coupling.burning_faces`) at their own ages within it.
+
+    In that order a particle's age at the step's end is the time since its birth, so the
+    heat taken then (eq. 2, over the step) samples every age of a particle's life, its
+    first step's too: moved a step more, the newborn particles were a step older than
+    their birth, and the hottest, nearest moment of each particle's life went unheated
+    (hard-paper's sheet took 25% more heat in its first 3 s at half the dt)."""
     spec, pool = model.particles, state.particles
+    particles.move(pool, spec, model.gravity, model.wind, dt)
+    particles.cool(pool, spec, dt)
     centres, normals = coupling.burning_geometry(model, state)
     face_share = None
     if model.lattice is not None:
@@ -52,8 +61,6 @@ def flames(model: Model, state: State, dt: float) -> None:
             model.lattice.physics, centres, normals)
     particles.emit(pool, spec, centres, normals, model.grid.spacing, dt, state.rng,
                    model.grid.paper_cell_share(), face_share)
-    particles.move(pool, spec, model.gravity, model.wind, dt)
-    particles.cool(pool, spec, dt)
 
 
 def step(model: Model, state: State, solver: Solver | None = None) -> None:
