@@ -48,9 +48,9 @@ def flames(model: Model, state: State, dt: float) -> None:
 
     In that order a particle's age at the step's end is the time since its birth, so the
     heat taken then (eq. 2, over the step) samples every age of a particle's life, its
-    first step's too: moved a step more, the newborn particles were a step older than
-    their birth, and the hottest, nearest moment of each particle's life went unheated
-    (hard-paper's sheet took 25% more heat in its first 3 s at half the dt)."""
+    first step's too. Emitted before the move, the newborn particles were a step older
+    than their birth, and the hottest, nearest moment of each particle's life went
+    unheated: hard-paper's sheet then took 25% more heat in its first 3 s at half the dt."""
     spec, pool = model.particles, state.particles
     particles.move(pool, spec, model.gravity, model.wind, dt)
     particles.cool(pool, spec, dt)
