@@ -224,7 +224,9 @@ def test_a_spring_stretched_past_the_tear_strain_stops_the_run_with_where_and_wh
     config = small_config("cloth", cells=32, steps=60, extra=[
         "lattice.nx=6", "lattice.ny=6", "lattice.tear_strain=0.0005"])
     with pytest.raises(UnphysicalStateError, match=r"past lattice.tear_strain = 0.0005 at "
-                                                   r"step \d+ \(t = .* s\), spring \d+ at \("):
+                                                   r"step \d+ \(t = .* s\), spring \d+ at \("
+                                                   r".* m, its rest length .* m \(\d+% of its "
+                                                   r"first\)"):
         burnsim.simulate(config)
     done = CliRunner().invoke(app, ["run", "cloth", "--no-record", "--steps", "60", "--set",
                                     "lattice.tear_strain=0.0005"])

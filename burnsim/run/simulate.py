@@ -143,11 +143,18 @@ def advance(model: Model, state: State, solver: Solver | None) -> None:
 
 
 def torn_where(model: Model, state: State) -> str:
-    """Where the most stretched spring of the lattice is, in words."""
+    """Where the most stretched spring of the lattice is, and its rest length against its
+    first, in words: a rest length far below its first is a curl that the couples'
+    rest curvature asks of a spring longer than the curl's radius."""
     spring, middle = most_stretched_spring(model, state)
-    return (f"spring {spring} at ({middle[0]:.3g}, {middle[1]:.3g}, {middle[2]:.3g}) m: a "
-            "state no sheet survives, a blow-up of the solver or a load past the material's "
-            "(raise lattice.tear_strain only for a material that stretches this far)")
+    rest = state.lattice.rest_length[spring]
+    first = model.lattice.rest_length[spring]
+    return (f"spring {spring} at ({middle[0]:.3g}, {middle[1]:.3g}, {middle[2]:.3g}) m, its "
+            f"rest length {rest:.3g} m ({rest / first:.0%} of its first): a state no sheet "
+            "survives, a blow-up of the solver, a load past the material's, or a curl "
+            "tighter than the lattice holds, where the rest length has shrunk far (a finer "
+            "lattice holds it; raise lattice.tear_strain only for a material that stretches "
+            "this far)")
 
 
 def runnable(config: Experiment, steps: int | None) -> Experiment:
