@@ -19,22 +19,22 @@ def flat_cells(count, height):
 def test_a_sheet_on_the_table_burns_on_its_top_and_in_the_air_on_both_faces():
     half = 0.001
     centres, normals = flat_cells(5, 0.0)
-    points, facing, share = burning_faces(centres, normals, half, -half, 0.005)
+    points, facing, share, cell = burning_faces(centres, normals, half, -half, 0.005)
     np.testing.assert_allclose(points, centres + half * UP)  # the top faces, whole
     np.testing.assert_array_equal(facing, normals)
     np.testing.assert_array_equal(share, 1.0)
     for ground in (None, -0.02):  # no table, or a table 2 cm below (a lifted flap)
-        points, facing, share = burning_faces(centres, normals, half, ground, 0.005)
+        points, facing, share, cell = burning_faces(centres, normals, half, ground, 0.005)
         np.testing.assert_allclose(points, np.concatenate([centres + half * UP,
                                                            centres - half * UP]))
         np.testing.assert_array_equal(facing[5:], -normals)
         np.testing.assert_array_equal(share, 0.5)  # a cell's fire once, split in two
     # the paper's flames: the top faces alone, in the air too
-    points, facing, share = burning_faces(centres, normals, half, None, 0.005, top_only=True)
+    points, facing, share, cell = burning_faces(centres, normals, half, None, 0.005, top_only=True)
     np.testing.assert_allclose(points, centres + half * UP)
     np.testing.assert_array_equal(share, 1.0)
     # a cell turned over on the table burns on what is now its upper face, its bottom
-    points, facing, share = burning_faces(centres, -normals, half, -half, 0.005)
+    points, facing, share, cell = burning_faces(centres, -normals, half, -half, 0.005)
     np.testing.assert_allclose(points, centres + half * UP)
     np.testing.assert_array_equal(facing, normals)
 

@@ -36,7 +36,8 @@ def test_emission_matches_the_rate_on_average():
     emitted = []
     for _ in range(400):
         pool = Particles.empty(model.capacity)
-        emit(pool, model, centres, normals, 0.002, 0.02, rng)
+        emit(pool, model, centres, normals, 0.002, np.full(200, 0.02), 0.02, rng,
+             np.array([0.0, 0.0, -9.81]), np.zeros(3))
         emitted.append(pool.emitted)
     expected = model.emission_rate * 200 * 0.02  # 20 per step
     assert np.mean(emitted) == pytest.approx(expected, abs=3 * np.sqrt(expected / 400))
@@ -122,8 +123,8 @@ def test_same_seed_same_particles():
 
 
 def plume_rise(name: str) -> tuple[float, float]:
-    """How high a scene's flame gas rises (95th percentile over a batch emitted at once
-    from a flat sheet, at the scene's dt, wind and gravity): while it glows (above
+    """How high a scene's flame gas rises (95th percentile over a batch emitted within one
+    step from a flat sheet, at the scene's dt, wind and gravity): while it glows (above
     ``recording.glow_temperature``) and until it dies [m]."""
     from burnsim.config.files import load_experiment
     from burnsim.run.model import build_model
@@ -133,7 +134,8 @@ def plume_rise(name: str) -> tuple[float, float]:
     rng = np.random.default_rng(1)
     pool = Particles.empty(model.particles.capacity)
     up = -model.gravity / np.linalg.norm(model.gravity)
-    emit(pool, model.particles, np.zeros((500, 3)), np.tile(up, (500, 1)), 0.002, 1.0, rng)
+    emit(pool, model.particles, np.zeros((500, 3)), np.tile(up, (500, 1)), 0.002,
+         np.ones(500), config.dt, rng, model.gravity, model.wind)
     born, start = pool.alive.copy(), pool.position.copy()
     glowing, living = np.zeros(len(born)), np.zeros(len(born))
     while pool.alive.any():
@@ -150,42 +152,87 @@ def plume_rise(name: str) -> tuple[float, float]:
                                   "melek-vs-ours"])
 def test_the_visible_flame_stands_a_few_centimetres_high(name):
     """A flame over burning paper stands a few cm to about 15 cm (an everyday estimate):
-    the glowing part of the plume does, and the cooler gas that still heats the sheet
-    rises further, as its experiment file says."""
+    the glowing part of the plume does (9.5 cm in every scene), and the cooler gas that
+    still heats the sheet rises further before it dies, as its experiment file says (32
+    cm; the motion's exact solution from rest gives 9.1 and 29.7 cm), within half a
+    metre."""
     visible, plume = plume_rise(name)
     assert 0.03 <= visible <= 0.15, visible
-    assert visible < plume <= 0.3, plume
+    assert visible < plume <= 0.5, plume
 
 
-def heat_over(seconds: float, dt: float) -> float:
-    """The eq. (2) heat (with ``Ct = 1``) that the fire particles of a burning flat sheet
-    give 400 points 2 mm over it in ``seconds`` [s], stepped at ``dt`` [s]."""
+def whole_burn_heat(dt: float, seed: int) -> float:
+    """The eq. (2) heat (with ``Ct = 1``) that the fire particles of a small flat sheet
+    give 400 points 2 mm over it over its whole burn, stepped at ``dt`` [s]: every cell
+    catches fire and burns out, and every particle dies, within the 5 s."""
     from burnsim.config.files import load_experiment
     from burnsim.run.model import build_model
     from burnsim.run.state import initial_state
     from burnsim.run.step import step
 
-    config = load_experiment("spread-circle", ["sheet.cells=64", f"dt={dt}",
-                                               "particles.emission_rate=40"],
-                             steps=round(seconds / dt))
+    config = load_experiment("spread-circle", [
+        "sheet.cells=16", "sheet.side=0.1", "ignition.points.0.x=0.05",
+        "ignition.points.0.y=0.05", "sheet.material.V0=40", "sheet.material.burn_duration=0.5",
+        "particles.emission_rate=40", f"dt={dt}", f"seed={seed}"], steps=round(5.0 / dt))
     model = build_model(config, np.random.default_rng(config.seed))
     state = initial_state(model, np.random.default_rng(config.seed))
-    grid = np.linspace(0.3, 0.7, 20) * model.grid.cols * model.grid.spacing
+    grid = np.linspace(0.3, 0.7, 20) * config.sheet.side
     probes = np.array([[x, y, 0.002] for x in grid for y in grid])
     total = 0.0
     for _ in range(config.total_steps):
         step(model, state)
         total += heat_to_vertices(state.particles, model.particles, probes, 1.0, 0.01,
                                   dt).sum()
+    assert state.cells.burnt_count == model.grid.size and not state.particles.alive.any()
     return total
 
 
-def test_the_particles_heat_does_not_depend_on_the_step():
-    """Eq. (2)'s heat over 3 s, taken at each step's end from the particles alive then, is
-    the same at a third of the dt: a particle born within a step is as old as the time
-    since its birth, so its first, hottest moments are heated too (moved one step too far,
-    the newborn particles left them out: 20% less heat at 1/30 s than at 1/90 s). What is
-    left is the burning area's growth: a cell that ignites within a step emits over all of
-    it (2.6% here by 3 s, 7.7% by 1 s, as the disc of fire grows)."""
-    coarse, fine = heat_over(3.0, 1.0 / 30.0), heat_over(3.0, 1.0 / 90.0)
-    assert coarse == pytest.approx(fine, rel=0.05), (coarse, fine)
+@pytest.mark.parametrize("seed", [1, 2])
+def test_the_heat_of_a_whole_burn_does_not_depend_on_the_step(seed):
+    """A burn's heat, summed at each step's end over the step, is the same at a third of
+    the dt (within 0.5% over seeds 1-3, noise; 1.5% allowed). Each particle is moved by
+    its motion's exact flow, from its birth (born at rest from its face and stepped by
+    semi-implicit Euler, the particles gave 4-4.6% more heat at 1/30 s than at 1/90 s),
+    and each cell emits for the time it burned in each step."""
+    coarse, fine = whole_burn_heat(1.0 / 30.0, seed), whole_burn_heat(1.0 / 90.0, seed)
+    assert coarse == pytest.approx(fine, rel=0.015), (coarse, fine)
+
+
+def moved(spec_: ParticleModel, steps: int, dt: float) -> Particles:
+    """Three particles of different temperatures and velocities moved and cooled by
+    ``steps`` steps of ``dt`` [s] under gravity and a wind."""
+    pool = Particles.empty(3)
+    pool.position[:] = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.2, 0.05]]
+    pool.velocity[:] = [[0.0, 0.0, 0.1], [0.5, -0.3, 0.0], [0.0, 0.0, -1.0]]
+    pool.temperature[:] = [1400.0, 900.0, 600.0]
+    pool.alive[:] = True
+    for _ in range(steps):
+        move(pool, spec_, np.array([0.0, 0.0, -9.81]), np.array([1.0, 0.5, 0.0]), dt)
+        cool(pool, spec_, dt)
+    return pool
+
+
+@pytest.mark.parametrize("drag, cooling", [(2.0, 6.0), (6.0, 2.0), (2.0, 2.0),
+                                           (2.0, 2.0 + 1e-7), (0.0, 1.5), (2.0, 0.0),
+                                           (0.0, 0.0)])
+def test_a_particle_moves_as_its_exact_flow_at_any_step(drag, cooling):
+    """Buoyancy that decays as the particle cools, and drag toward the wind, are a linear
+    motion; a particle lands where the exponential of that motion takes it (scipy's
+    ``expm``, the reference), in one step of 0.6 s as in 20 of 0.03 s: equal rates and
+    no drag or cooling too."""
+    from scipy.linalg import expm
+
+    model = spec(drag=drag, cooling=cooling, death_temperature=0.0, lifetime=100.0)
+    one, many = moved(model, 1, 0.6), moved(model, 20, 0.03)
+    generator = np.array([[0.0, 1.0, 0.0], [0.0, -drag, 1.0], [0.0, 0.0, -cooling]])
+    flow = expm(0.6 * generator)  # on (x, v - w, buoyancy) along one axis
+    start = moved(model, 0, 0.6)
+    wind = np.array([1.0, 0.5, 0.0])
+    lift = np.outer(model.buoyancy * (start.temperature - model.ambient) / model.ambient,
+                    [0.0, 0.0, 1.0])
+    relative = start.velocity - wind
+    position = start.position + 0.6 * wind + flow[0, 1] * relative + flow[0, 2] * lift
+    velocity = wind + flow[1, 1] * relative + flow[1, 2] * lift
+    for pool in (one, many):
+        np.testing.assert_allclose(pool.position, position, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(pool.velocity, velocity, rtol=1e-9, atol=1e-12)

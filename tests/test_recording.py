@@ -372,7 +372,9 @@ def test_flames_are_drawn_hot_to_cool_and_smoke_is_faint(tmp_path, small_config)
 
 @pytest.mark.slow
 def test_mesh_and_grid_lines_hold_only_what_is_left(tmp_path, small_config):
-    config = small_config("cloth", cells=32, steps=600, extra=["lattice.nx=8", "lattice.ny=8",
+    # 12 x 12: on 8 x 8 (3.75 cm a spacing) the cloth's char curls tighter than its
+    # springs can hold (to an 8 mm radius), and a spring strains past the tear strain
+    config = small_config("cloth", cells=32, steps=600, extra=["lattice.nx=12", "lattice.ny=12",
                                                                "recording.frame_rate=5"])
     path = tmp_path / "cloth.rrd"
     result = simulate(config, recorder=RerunRecorder(path, config))

@@ -5,7 +5,17 @@ import pytest
 from scipy import ndimage
 
 from burnsim import bench, simulate
-from burnsim.fire.cells import BURNING, BURNT, UNBURNT, fringe
+from burnsim.fire.cells import (
+    BURNING,
+    BURNT,
+    UNBURNT,
+    Cells,
+    burn_out,
+    burnt_within_step,
+    fringe,
+    ignite,
+)
+from burnsim.fire.grid import Grid
 from burnsim.fire.spread import arrival_times, base_speed, slope_squared, spread_speed
 
 SPEED = bench.SPEED  # m/s
@@ -182,6 +192,28 @@ def test_cells_burn_out_in_order_of_arrival_on_a_curling_grainy_sheet(small_conf
     assert np.array_equal(code == BURNING, ignited & (times + duration > now))
     order = state.front.arrival[state.cells.order[:state.cells.ignited_count]]
     assert (np.diff(order) >= 0).all()
+
+
+@pytest.mark.parametrize("dt", [0.05, 0.013, 0.6])
+def test_each_cell_burns_its_burn_duration_summed_over_the_steps(dt):
+    """The time each cell burned within each step, summed over the steps, is its whole
+    burn, ``burn_duration``, for cells that catch fire and burn out mid-step, and within
+    one step (``dt`` 0.6 s against 0.37 s): never more than the step, never outside it."""
+    grid = Grid(8, 8, 0.01)
+    rng = np.random.default_rng(3)
+    arrival = grid.pad(rng.uniform(0.0, 1.0, (8, 8)), np.inf)
+    cells, burned = Cells.unburnt(grid), np.zeros(arrival.size)
+    duration, steps = 0.37, int(np.ceil(1.5 / dt))
+    for k in range(1, steps + 1):
+        now = k * dt
+        new = np.flatnonzero((arrival > now - dt) & (arrival <= now))
+        ignite(cells, new, arrival)
+        burnt = burn_out(cells, arrival, duration, now)
+        step = burnt_within_step(cells, burnt, arrival, duration, now, dt)
+        assert ((step.duration > 0.0) & (step.duration <= dt + 1e-12)).all()
+        np.add.at(burned, step.index, step.duration)
+    assert cells.burnt_count == grid.size
+    np.testing.assert_allclose(burned[np.isfinite(arrival)], duration, rtol=1e-12)
 
 
 def test_cell_states_follow_the_arrival_times(small_config):

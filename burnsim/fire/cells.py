@@ -7,6 +7,7 @@ Work per step follows the burning cells, never the whole grid.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -75,6 +76,35 @@ def burn_out(cells: Cells, ignition_time: np.ndarray, burn_duration: float,
     cells.state[out] = BURNT
     cells.burnt_count = low
     return out
+
+
+class StepBurn(NamedTuple):
+    """The cells that burned during a step, and for how long (:func:`burnt_within_step`).
+
+    Attributes:
+        index: (K,) int64 — their padded indices, in order of arrival.
+        duration: (K,) float64 [s] — how long each burned within the step: all of it,
+            or less for a cell that caught fire or burnt out within it.
+    """
+
+    index: np.ndarray
+    duration: np.ndarray
+
+
+def burnt_within_step(cells: Cells, burnt: np.ndarray, ignition_time: np.ndarray,
+                      burn_duration: float, now: float, dt: float) -> StepBurn:
+    """The cells that burned during the step ``(now - dt, now]`` [s], and for how long.
+
+    They are the cells burning at ``now`` and the ``burnt`` ones (:func:`burn_out`'s
+    return for this step), which burnt out within it; together they follow one another
+    in ``cells.order``. Each burned from ``max(now - dt, ignition_time)`` to
+    ``min(now, ignition_time + burn_duration)`` (``ignition_time`` the padded (P,)
+    arrival-time field [s]).
+    """
+    index = cells.order[cells.burnt_count - burnt.size:cells.ignited_count]
+    arrival = ignition_time[index]
+    return StepBurn(index, np.minimum(now, arrival + burn_duration)
+                    - np.maximum(now - dt, arrival))
 
 
 def fringe(cells: Cells, band: np.ndarray, offsets: np.ndarray) -> np.ndarray:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from burnsim.fire import heat, particles, spread
+from burnsim.fire import cells, heat, particles, spread
 from burnsim.run.model import Model
 from burnsim.run.state import State
 from burnsim.shell import burnout, ffd, melek
@@ -20,11 +20,11 @@ from burnsim.shell.state import LatticeState
 from burnsim.shell.step import curl, lose_material, step_lattice
 
 
-def burning_geometry(model: Model, state: State,
+def burning_geometry(model: Model, state: State, burning: np.ndarray,
                      ls: LatticeState | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Centres (K, 3) [m] and unit normals (K, 3) of the burning cells: on the sheet the
-    fire follows, or on the sheet that lattice ``ls`` embeds (a comparison's baseline)."""
-    burning = state.cells.burning
+    """Centres (K, 3) [m] and unit normals (K, 3) of cells ``burning`` (padded (K,)): on
+    the sheet the fire follows, or on the sheet that lattice ``ls`` embeds (a comparison's
+    baseline)."""
     if ls is None or ls is state.lattice:
         return state.centres[burning], state.normals[burning]
     rows, cols = model.grid.from_padded_index(burning)
@@ -35,10 +35,11 @@ def burning_geometry(model: Model, state: State,
 
 def burning_faces(centres: np.ndarray, normals: np.ndarray, half_thickness: float,
                   ground: float | None, quench_distance: float,
-                  top_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                  top_only: bool = False
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The faces of the burning cells (centres and unit normals (K, 3)) that burn: points on
-    them (F, 3) [m], their outward unit normals (F, 3), and each face's share (F,) [1] of
-    its cell's fire.
+    them (F, 3) [m], their outward unit normals (F, 3), each face's share (F,) [1] of its
+    cell's fire, and its cell (F,) int64 (an index into the K).
 
     A cell has a top face, ``half_thickness`` [m] along its normal, and a bottom face the
     same distance against it, facing away. Each burns, except a face that faces the
@@ -57,12 +58,13 @@ def burning_faces(centres: np.ndarray, normals: np.ndarray, half_thickness: floa
         burns &= ~((points[..., 2] - ground < quench_distance) & (facing[..., 2] < 0.0))
     share = burns / np.maximum(burns.sum(axis=0), 1)
     keep = burns.ravel()
+    cell = np.tile(np.arange(len(centres)), 2)[keep]
     return (points.reshape(-1, 3)[keep], facing.reshape(-1, 3)[keep],
-            share.ravel()[keep])
+            share.ravel()[keep], cell)
 
 
-def lattice_burning_faces(physics: Physics, centres: np.ndarray,
-                          normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def lattice_burning_faces(physics: Physics, centres: np.ndarray, normals: np.ndarray
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`burning_faces` of the burning cells on a lattice of ``physics``
     (:class:`burnsim.shell.lattice.Physics`): its thickness, ground and faces' setting."""
     return burning_faces(centres, normals, 0.5 * physics.thickness, physics.ground,
@@ -70,7 +72,7 @@ def lattice_burning_faces(physics: Physics, centres: np.ndarray,
 
 
 def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[LatticeState],
-                               dt: float) -> None:
+                               burned: cells.StepBurn, dt: float) -> None:
     """Eqs. (2) and (3): what each vertex of each lattice receives this step.
 
     The fire particles heat the vertices (``heat_source = "particles"``), or each
@@ -81,22 +83,26 @@ def receive_heat_and_pyrolysis(model: Model, state: State, lattices: list[Lattic
     does not curl. A cell's flame and pyrolysis weigh its area over that of a cell at
     N = 128, so the heat of a scene does not depend on its resolution. Each lattice (ours,
     and Melek's in a comparison) is heated by the burning cells on its own sheet; the
-    particles, emitted from the sheet the fire follows, heat both.
+    particles, emitted from the sheet the fire follows, heat both. The cells that
+    ``burned`` in the step give their flames and pyrolysis for the share of it they
+    burned, so a cell that catches fire or burns out within a step counts for the time it
+    burned, at any ``dt``.
     """
     physics = model.lattice.physics
     # One source per burning cell at the paper's resolution: a finer grid's cells weigh less.
     share = model.grid.paper_cell_share()
     for ls in lattices:
-        centres, normals = burning_geometry(model, state, ls)
-        points, facing, face_share = lattice_burning_faces(physics, centres, normals)
-        faces, count = heat.bin_sources(points, share * face_share, physics.heat_bin)
+        centres, normals = burning_geometry(model, state, burned.index, ls)
+        points, facing, face_share, cell = lattice_burning_faces(physics, centres, normals)
+        weight = share * face_share * burned.duration[cell] / dt
+        faces, count = heat.bin_sources(points, weight, physics.heat_bin)
         if physics.heat_source == "particles":
             ls.heat = particles.heat_to_vertices(state.particles, model.particles,
                                                  ls.positions, physics.Ct, physics.dmin, dt)
         else:
             flames = heat.flame_points(points, facing, physics.flame_height)
             flames, temperature = heat.bin_sources(
-                flames, share * face_share * physics.flame_temperature, physics.heat_bin)
+                flames, weight * physics.flame_temperature, physics.heat_bin)
             ls.heat = heat.heat_received(flames, temperature, ls.positions, physics.Ct,
                                          physics.dmin, dt)
         ls.pyrolysis = heat.pyrolysis_received(faces, ls.positions, physics.Cp, physics.dmin,
@@ -139,9 +145,10 @@ def step_melek(model: Model, ls: LatticeState, dt: float) -> None:
 
 
 def deform(model: Model, state: State, solver: Solver | None, ignited: np.ndarray,
-           burnt: np.ndarray, dt: float) -> None:
-    """The lattices' part of one step, after the fire has moved; ``solver`` steps ours
-    (None when ours is Melek's, which no solver steps)."""
+           burnt: np.ndarray, burned: cells.StepBurn, dt: float) -> None:
+    """The lattices' part of one step, after the fire has moved (the cells ``ignited``,
+    ``burnt`` out, and that ``burned`` within it); ``solver`` steps ours (None when ours is
+    Melek's, which no solver steps)."""
     lattice = model.lattice
     lattices = [ls for ls in (state.lattice, state.baseline) if ls is not None]
     for ls in lattices:
@@ -149,7 +156,7 @@ def deform(model: Model, state: State, solver: Solver | None, ignited: np.ndarra
                                  lattice.cell_couple_weights, ignited)
         burnout.count_in_couples(ls.couple_burnt_cells, lattice.cell_couples,
                                  lattice.cell_couple_weights, burnt)
-    receive_heat_and_pyrolysis(model, state, lattices, dt)
+    receive_heat_and_pyrolysis(model, state, lattices, burned, dt)
     if lattice.physics.model == "melek":
         step_melek(model, state.lattice, dt)
     else:

@@ -41,10 +41,11 @@ def check_finite(model: Model, state: State) -> None:
                 f"({int(bad.sum())} vertices); try a smaller dt or a stable integrator")
 
 
-def flames(model: Model, state: State, dt: float) -> None:
+def flames(model: Model, state: State, burned: cells.StepBurn, dt: float) -> None:
     """Fire particles at the step's end: those alive moved and cooled over the step, then
-    those born within it emitted from the burning faces (a flat sheet's cells, or the
-    lattice's :func:`~burnsim.run.coupling.burning_faces`) at their own ages within it.
+    those born within it emitted from the faces of the cells that ``burned`` in it (a
+    flat sheet's cells, or the lattice's :func:`~burnsim.run.coupling.burning_faces`) at
+    their own ages within it, each face for the time its cell burned in it.
 
     In that order a particle's age at the step's end is the time since its birth, so the
     heat taken then (eq. 2, over the step) samples every age of a particle's life, its
@@ -54,13 +55,15 @@ def flames(model: Model, state: State, dt: float) -> None:
     spec, pool = model.particles, state.particles
     particles.move(pool, spec, model.gravity, model.wind, dt)
     particles.cool(pool, spec, dt)
-    centres, normals = coupling.burning_geometry(model, state)
-    face_share = None
+    centres, normals = coupling.burning_geometry(model, state, burned.index)
+    face_share, burning_time = None, burned.duration
     if model.lattice is not None:
-        centres, normals, face_share = coupling.lattice_burning_faces(
+        centres, normals, face_share, cell = coupling.lattice_burning_faces(
             model.lattice.physics, centres, normals)
-    particles.emit(pool, spec, centres, normals, model.grid.spacing, dt, state.rng,
-                   model.grid.paper_cell_share(), face_share)
+        burning_time = burning_time[cell]
+    particles.emit(pool, spec, centres, normals, model.grid.spacing, burning_time, dt,
+                   state.rng, model.gravity, model.wind, model.grid.paper_cell_share(),
+                   face_share)
 
 
 def step(model: Model, state: State, solver: Solver | None = None) -> None:
@@ -73,10 +76,12 @@ def step(model: Model, state: State, solver: Solver | None = None) -> None:
                              since=state.time)
     cells.ignite(state.cells, ignited, state.front.arrival)
     burnt = cells.burn_out(state.cells, state.front.arrival, model.burn_duration, until)
+    burned = cells.burnt_within_step(state.cells, burnt, state.front.arrival,
+                                     model.burn_duration, until, model.dt)
     state.step += 1
     state.time = until
     if model.particles is not None:
-        flames(model, state, model.dt)
+        flames(model, state, burned, model.dt)
     if model.lattice is not None:
-        coupling.deform(model, state, solver, ignited, burnt, model.dt)
+        coupling.deform(model, state, solver, ignited, burnt, burned, model.dt)
         check_finite(model, state)
