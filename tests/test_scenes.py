@@ -52,14 +52,14 @@ def lift_at(result, seconds):
 
 def test_paper_curls_up_from_its_table_and_the_curl_stays(paper):
     lift = paper.metrics["lift"]
-    # the rim rises 3 cm off the table by 10 s (7.9 cm on these coarser cells, 4.8 on the
-    # scene's; seeds 1-3 of the scene 4.8-7.3)
+    # the rim rises 3 cm off the table by 10 s (4.8 cm on these coarser cells, 6.0 on the
+    # scene's; seeds 1-3 of the scene 5.0-6.2)
     assert lift_at(paper, 10) >= 0.03
     # The curl stays when the fire has gone: the rim still stands that high at the end. Not
     # half its fullest: a flap that snaps up to the fullest may fall back, and how far is as
-    # chaotic as the buckling (9.9 cm at the fullest and 6.7 at the end here; before the
-    # particles' heat was corrected, 9.8 and 3.7 with the substeps' arithmetic reassociated,
-    # which changes only the round-off).
+    # chaotic as the buckling (13.9 cm at the fullest and at the end here; 9.9 and 6.7 before
+    # the particles' exact flow, and before their heat was corrected 9.8 and 3.7 with the
+    # substeps' arithmetic reassociated, which changes only the round-off).
     assert lift[-1] >= 0.03
     assert paper.metrics["sheet_strain_p95"].max() <= 0.10  # the material keeps its size
     model, ls = paper.model, paper.state.lattice
@@ -77,7 +77,7 @@ def test_paper_curl_does_not_depend_on_dt():
     half the step, with the flames as fixed points (no particles' noise), up to 3 s. Later
     the inextensible sheet, curled about both axes round the fire, buckles off the table,
     and which way and when it snaps is as sensitive to dt as to the particles' seed (the
-    scene's lift at 10 s: 4.8-7.3 cm over three seeds), so no later time is compared."""
+    scene's lift at 10 s: 5.0-6.2 cm over three seeds), so no later time is compared."""
     flames = PAPER + ["lattice.heat_source='flame_points'", "recording.frame_rate=30"]
     coarse = simulate(load_experiment("paper", flames, steps=90))
     fine = simulate(load_experiment("paper", flames + [f"dt={coarse.model.dt / 2!r}"],
@@ -92,7 +92,7 @@ def test_paper_curl_does_not_depend_on_dt():
 def test_the_boards_curl_under_its_flames_does_not_depend_on_dt():
     """Heated by its fire particles (the scene's own flames, noise and all), the board's
     curl by 3 s, while it still lies flat, is the same at half the step (seeds 1 and 2
-    measured within 1.6% and 0.8%; 5% allowed for the particles' noise). It grew by 23%
+    measured within 0.2% and 2.3%; 5% allowed for the particles' noise). It grew by 23%
     at half the step while the particles born within a step were moved a step too far,
     and missed their first, hottest moments (tests/test_particles.py)."""
     coarse = simulate(load_experiment("hard-paper", ["recording.frame_rate=30"], steps=90))
