@@ -191,9 +191,10 @@ def whole_burn_heat(dt: float, seed: int) -> float:
 def test_the_heat_of_a_whole_burn_does_not_depend_on_the_step(seed):
     """A burn's heat, summed at each step's end over the step, is the same at a third of
     the dt (within 0.5% over seeds 1-3, noise; 1.5% allowed). Each particle is moved by
-    its motion's exact flow, from its birth (born at rest from its face and stepped by
-    semi-implicit Euler, the particles gave 4-4.6% more heat at 1/30 s than at 1/90 s),
-    and each cell emits for the time it burned in each step."""
+    its motion's exact flow, from its birth (placed at its age times its birth velocity,
+    with no buoyancy or drag, and stepped by semi-implicit Euler, the particles gave
+    3.8-4.3% more heat at 1/30 s than at 1/90 s), and each cell emits for the time it
+    burned in each step."""
     coarse, fine = whole_burn_heat(1.0 / 30.0, seed), whole_burn_heat(1.0 / 90.0, seed)
     assert coarse == pytest.approx(fine, rel=0.015), (coarse, fine)
 

@@ -98,8 +98,9 @@ def emit(pool: Particles, spec: ParticleModel, centres: np.ndarray, normals: np.
     (3,) [m/s]). The heat is taken at each step's end over the step (eq. 2), so a
     particle's heat over its life is its heat at its ages ``a, a + dt, ...`` times ``dt``:
     unbiased for a birth uniform over a step, but not for one within a part of it (the
-    part a cell burned), which would add heat as the fire grows (0.7% over a whole burn
-    at 1/30 s against 1/90 s, measured).
+    part a cell burned), which would add heat as the fire grows (0.3-1.1% over a whole
+    burn at 1/30 s against 1/90 s, seeds 1-3 of ``whole_burn_heat`` in
+    tests/test_particles.py, measured with births so drawn).
     """
     share = np.ones(len(centres)) if face_share is None else face_share
     weights = share * burning_time
