@@ -142,8 +142,9 @@ def test_the_midsurface_substeps_part_a_meeting_pair_at_the_restitution_s_share(
     layout = stencil.lay_out(np.zeros((0, 3), np.int64), np.zeros(0), np.zeros(0),
                              np.zeros(0, bool), np.zeros(0), np.zeros(0), np.zeros((0, 3)))
     midsurface_substeps(x, v, np.zeros((2, 3)), 1.0 / mass, np.ones(2), NO_WIND, layout,
-                        np.array([[0, 1]]), 0.01, restitution, 30.0, -np.inf, 0.0, 0.0, 1e-4,
-                        100)
+                        np.array([[0, 1]]), 0.01, restitution, 30.0, np.zeros((0, 4), np.int64),
+                        np.zeros((0, 4), np.int64), 0.0, np.zeros((0, 5)), -np.inf, 0.0, 0.0,
+                        1e-4, 100, 0.0)
     assert (mass[:, None] * v).sum(axis=0) == pytest.approx(momentum_before, abs=1e-15)
     parting = v[1, 0] - v[0, 0]
     assert parting == pytest.approx(max(2.0 * restitution, (0.01 - 0.0098) * 30.0), rel=0.05)
@@ -227,9 +228,9 @@ def test_the_midsurface_scheme_steps_a_fast_pair_in_rounds_of_a_reach_each():
     solver.substeps = 100
     v = np.zeros((model.lattice.couples, 3))
     contacts = Contacts(np.array([[0, 24]]), 0.01)
-    assert solver._contact_rounds(v, contacts, 1 / 30) == (1, pytest.approx(0.02))
+    assert contact.rounds(v, contacts, solver.substeps, 1 / 30) == (1, pytest.approx(0.02))
     v[0, 0], v[24, 0] = 1.5, -1.5
-    assert solver._contact_rounds(v, contacts, 1 / 30)[0] == 20
+    assert contact.rounds(v, contacts, solver.substeps, 1 / 30)[0] == 20
     assert contact.fastest_closing(v, contacts.pairs) == pytest.approx(3.0)
     x = np.zeros((25, 3))
     x[24, 0] = 0.015

@@ -98,13 +98,10 @@ def test_the_burning_curtain_runs_finite_in_a_strong_wind(speed):
     the step's start pumped to hundreds of m/s (non-finite at 12-18 s). Finite, no couple
     turns over, and at no frame does the cloth pass through itself (its self-contact's
     pairs found as far out as the gusts move it: before, it crossed itself in 60-162 of
-    these 300 frames).
-
-    At 20 m/s that last does not hold: a free side edge flaps at up to 10 m/s and folds a
-    cell over its neighbour, through it, where the couples' point contact cannot reach (it
-    leaves out the rest neighbours, which the springs hold): one frame in 301, in 4 of
-    seeds 1-12 under the flames moved by their exact flow (none of seeds 1-9 under the
-    flames before). Known, and not yet fixed (a contact of couples with triangles)."""
+    these 300 frames). At 20 m/s a free side edge flaps at up to 10 m/s: held by the
+    couples' point contact alone, which leaves the rest neighbours to the springs, it folded
+    a cell over its neighbour and through it in one frame of 301 for 4 of seeds 1-12; the
+    mesh's near faces and edges keep apart too now (burnsim.shell.fold_contact)."""
     from burnsim import simulate
     from burnsim.run.metrics import sheet_crossings
     from burnsim.run.recorder import Recorder
@@ -124,8 +121,6 @@ def test_the_burning_curtain_runs_finite_in_a_strong_wind(speed):
     assert all(np.isfinite(v) for v in result.final_metrics().values())
     assert max(result.metrics["inverted_couples"]) == 0
     assert len(recorder.found) >= 300
-    if speed >= 20.0 and max(recorder.found) > 0:
-        pytest.xfail("a free edge folds one cell through its neighbour at 20 m/s")
     assert max(recorder.found) == 0
 
 

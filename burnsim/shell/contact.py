@@ -193,3 +193,19 @@ def separate_couples(x, v, inverse_mass, pairs, distance, restitution, rate):
                 v[vertex, 0] += kick * nx
                 v[vertex, 1] += kick * ny
                 v[vertex, 2] += kick * nz
+
+
+def rounds(v: np.ndarray, contacts, substeps: int, dt: float) -> tuple[int, float]:
+    """Rounds of a step's ``substeps`` for the pairs that may touch (``contacts``, a
+    :class:`burnsim.shell.solvers.Contacts` or None), each round taking those closer than
+    ``REACH d`` [m] at its start (the second value): so many that no pair, at ``SWEEP``
+    times its speed apart at the step's start (``v`` (C, 3) [m/s]), closes more than
+    ``(REACH - 1) d`` in one; one without self-contact, at most one a substep."""
+    if contacts is None:
+        return 1, 0.0
+    distance = contacts.distance
+    closing = fastest_closing(np.ascontiguousarray(v), contacts.pairs)
+    if not math.isfinite(closing):  # a run blowing up: the step's check stops it
+        return 1, REACH * distance
+    count = math.ceil(SWEEP * closing * dt / ((REACH - 1.0) * distance))
+    return int(min(substeps, max(1, count))), REACH * distance

@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from burnsim.shell.contact import parting_speed
+from burnsim.shell.fold_contact import due_by, part
 from burnsim.shell.forces import add_midsurface_wind
 from burnsim.shell.ground import friction
 from burnsim.shell.stencil import spring_stencil
@@ -261,7 +262,8 @@ def _kick(v, force, inverse_mass, damping_factor, half):
 @njit(cache=True, error_model="numpy")
 def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, layout,
                         contact_pairs, contact_distance, contact_restitution, contact_rate,
-                        ground, friction_static, friction_kinetic, h, substeps):
+                        fold_faces, fold_edges, fold_gap, fold_memory, ground,
+                        friction_static, friction_kinetic, h, substeps, elapsed):
     """``substeps`` velocity-Verlet steps of ``h`` [s] (:mod:`burnsim.shell.midsurface`),
     in place on the couples' and anchors' positions ``x`` and velocities ``v`` (N, 3) [m,
     m/s]: outer forces ``external`` (N, 3) [N] and the wind on the substep's own shape and
@@ -269,19 +271,38 @@ def midsurface_substeps(x, v, external, inverse_mass, damping_factor, wind, layo
     ``damping_factor`` (N,) ``1 / (1 + h c / m)`` at each half kick, the bending, twist and
     stretch forces of ``layout`` (:meth:`MidSurfaceStencil.lay_out`), contact pairs held
     ``contact_distance`` [m] apart (parting with ``contact_restitution`` [1] of their
-    approach speed) and the ground at height ``ground`` [m] for the couples' midpoints, with
-    its friction coefficients (:mod:`burnsim.shell.ground`)."""
+    approach speed), the mesh's faces ``fold_faces`` (F, 4) and edges ``fold_edges`` (E, 4)
+    near each other on the sheet held ``fold_gap`` [m] apart the same way
+    (:mod:`burnsim.shell.fold_contact`; ``fold_memory`` (F + E, 5) when each is due and what
+    it was when last looked at, from the step's start, which these substeps begin
+    ``elapsed`` [s] after), and the ground at height ``ground`` [m] for the couples'
+    midpoints, with its friction coefficients (:mod:`burnsim.shell.ground`)."""
     position = np.ascontiguousarray(x.T)
     velocity = np.ascontiguousarray(v.T)
     outer = np.ascontiguousarray(external.T)
     force = np.empty_like(position)
     scratch = np.empty_like(position)
     count = position.shape[1]
+    faces = fold_faces.shape[0]
+    face_memory = fold_memory[:faces]
+    edge_memory = fold_memory[faces:faces + fold_edges.shape[0]]
+    due_faces, due_edges = np.empty(faces, np.int64), np.empty(len(edge_memory), np.int64)
+    # the pairs due are gathered every sqrt(pairs) substeps: as many looked over as gathered
+    every, horizon, face_count, edge_count = max(1, int(math.sqrt(len(fold_memory)))), -1.0, 0, 0
     stencil_forces(position, velocity, outer, wind, layout, force, scratch)
-    for _ in range(substeps):
+    for substep in range(substeps):
+        now = elapsed + substep * h
+        if now > horizon:
+            horizon = now + every * h
+            face_count = due_by(face_memory, horizon, due_faces)
+            edge_count = due_by(edge_memory, horizon, due_edges)
         _kick(velocity, force, inverse_mass, damping_factor, 0.5 * h)
         _part_touching(position, velocity, inverse_mass, contact_pairs, contact_distance,
                        contact_restitution, contact_rate)
+        part(position, velocity, force, inverse_mass, fold_faces, True, fold_gap,
+             contact_restitution, contact_rate, face_memory, now, due_faces[:face_count])
+        part(position, velocity, force, inverse_mass, fold_edges, False, fold_gap,
+             contact_restitution, contact_rate, edge_memory, now, due_edges[:edge_count])
         for i in range(count):  # resting contact: a couple on the ground stops moving into it
             if inverse_mass[i] > 0.0 and position[2, i] <= ground:
                 _stop_on_ground(velocity, i, friction_static, friction_kinetic)

@@ -19,6 +19,7 @@ import numpy as np
 from burnsim.errors import BurnsimError
 from burnsim.shell import contact
 from burnsim.shell.burnout import LIVE_SPRING, material_share
+from burnsim.shell.fold_contact import FoldPairs, fresh_memory
 from burnsim.shell.frequency import frequency_bound
 from burnsim.shell.geometry import sheet_normals
 from burnsim.shell.implicit import BackwardEuler
@@ -210,6 +211,7 @@ class MidSurfaceSolver(SubsteppedSolver):
         self.mid = build_midsurface(lattice, physics.bending_stiffness,
                                     physics.stretch_stiffness, physics.shear_share)
         self.held = lattice.pinned.reshape(2, lattice.couples).any(axis=0)
+        self.folds = FoldPairs.of_lattice(lattice)
 
     def needed_substeps(self, omega: float, dt: float) -> int:
         """Substeps that keep ``h omega < 2 fraction`` for a step of ``dt`` [s]."""
@@ -263,7 +265,9 @@ class MidSurfaceSolver(SubsteppedSolver):
         outer = self._with_anchors(external, 0.0)
         damping = np.full(len(x), 1.0 / (1.0 + 0.5 * h * physics.damping_rate))
         ground = -np.inf if physics.ground is None else physics.ground + 0.5 * thickness
-        rounds, reach = self._contact_rounds(v[:couples], contacts, dt)
+        rounds, reach = contact.rounds(v[:couples], contacts, self.substeps, dt)
+        faces, edges = self._folds_within(state_in, moving, v[:couples], dt)
+        memory = fresh_memory(len(faces) + len(edges))
         layout = mid.layout(stiffness, rest, slack, triple_stiffness, twist, targets)
         done = 0
         for round_ in range(rounds):
@@ -273,8 +277,9 @@ class MidSurfaceSolver(SubsteppedSolver):
                 np.zeros((0, 2), np.int64) if contacts is None
                 else contact.pairs_within(x, contacts.pairs, reach),
                 0.0 if contacts is None else contacts.distance,
-                0.0 if contacts is None else contacts.restitution, 1.0 / dt, ground,
-                physics.friction_static, physics.friction_kinetic, h, substeps)
+                0.0 if contacts is None else contacts.restitution, 1.0 / dt, faces, edges,
+                0.0 if self.folds is None else self.folds.gap, memory, ground,
+                physics.friction_static, physics.friction_kinetic, h, substeps, done * h)
             done += substeps
         x, v = x[:couples], v[:couples]
         normal = self._normals(x, state_in)
@@ -289,22 +294,6 @@ class MidSurfaceSolver(SubsteppedSolver):
         if state_out is not state_in:
             out_x[:, self.held] = state_in.positions.reshape(2, couples, 3)[:, self.held]
             out_v[:, self.held] = state_in.velocities.reshape(2, couples, 3)[:, self.held]
-
-    def _contact_rounds(self, v: np.ndarray, contacts: Contacts | None,
-                        dt: float) -> tuple[int, float]:
-        """Rounds of substeps for the pairs that may touch (:mod:`burnsim.shell.contact`),
-        each round taking those closer than ``REACH d`` [m] at its start (the second value):
-        so many that no pair, at ``SWEEP`` times its speed apart at the step's start (``v``
-        (C, 3) [m/s]), closes more than ``(REACH - 1) d`` in one; one without self-contact,
-        at most one a substep."""
-        if contacts is None:
-            return 1, 0.0
-        distance = contacts.distance
-        closing = contact.fastest_closing(np.ascontiguousarray(v), contacts.pairs)
-        if not math.isfinite(closing):  # a run blowing up: the step's check stops it
-            return 1, contact.REACH * distance
-        rounds = math.ceil(contact.SWEEP * closing * dt / ((contact.REACH - 1.0) * distance))
-        return int(min(self.substeps, max(1, rounds))), contact.REACH * distance
 
     def energy(self, ls: LatticeState) -> float:
         """The mechanical energy [J] of ``ls`` as this scheme's dynamics keep it: the
@@ -322,6 +311,16 @@ class MidSurfaceSolver(SubsteppedSolver):
         kinetic = 0.5 * np.sum(mass * np.sum(v**2, axis=1))
         return float(kinetic + bending + stretch
                      - np.sum(mass * (x @ self.lattice.physics.gravity)))
+
+    def _folds_within(self, ls: LatticeState, x: np.ndarray, v: np.ndarray,
+                      dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """The mesh's faces and edges that may fold onto each other within the step
+        (:class:`burnsim.shell.fold_contact.FoldPairs`), none without self-contact."""
+        if self.folds is None:
+            return np.zeros((0, 4), np.int64), np.zeros((0, 4), np.int64)
+        lattice = self.lattice
+        share = material_share(ls.couple_burnt_cells, lattice.couple_cells)[:lattice.couples]
+        return self.folds.within_step(x, v, share >= LIVE_SPRING, dt)
 
     def _midpoints(self, ls: LatticeState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The couples' positions (C, 3) [m], velocities (C, 3) [m/s] (their centres of
