@@ -81,10 +81,8 @@ class FoldPairs:
         that have corners closer than ``REST_APART * distance`` [m] (the point contact's
         ``d``) at rest; the gap ``GAP * spacing`` [m]."""
         near = cKDTree(rest_mid).query_pairs(REST_APART * distance, output_type="ndarray")
-        near = np.concatenate([near, np.repeat(np.arange(len(rest_mid))[:, None], 2, 1)])
-        edges = mesh_edges(triangles)
-        faces = _pairs(near, triangles, len(rest_mid), both_ways=True, point=True)
-        edge_pairs = _pairs(near, edges, len(rest_mid), both_ways=False, point=False)
+        faces = _pairs(near, triangles, len(rest_mid), point=True)
+        edge_pairs = _pairs(near, mesh_edges(triangles), len(rest_mid), point=False)
         return cls(faces, edge_pairs, GAP * spacing)
 
     def within_step(self, x: np.ndarray, v: np.ndarray, live: np.ndarray,
@@ -98,29 +96,29 @@ class FoldPairs:
                 self.edges[_within(xt, vt, live, self.edges, False, reach, sweep)])
 
 
-def _pairs(near: np.ndarray, elements: np.ndarray, couples: int, both_ways: bool,
-           point: bool) -> np.ndarray:
-    """Rows (K, 4) of an element of one couple of each ``near`` pair (K, 2) (a point: the
-    couple itself) and an element of ``elements`` (M, 2 or 3) at the other, the two sharing
-    no couple, each row once."""
+def _pairs(near: np.ndarray, elements: np.ndarray, couples: int, point: bool) -> np.ndarray:
+    """Rows (K, 4) of an element at one couple of each ``near`` pair (M, 2) (a point: the
+    couple itself, either way round) and an element of ``elements`` (N, 2 or 3) at the
+    other, the two sharing no couple, each pair once (the lower edge first), in
+    lexicographic order. Each pair is found as one int64 key, so a lattice's candidates
+    (36 a near pair for two edges) take 8 bytes each while they are sorted out."""
     incident = _incidence(elements, couples)
-    if both_ways:
+    count = len(elements)
+    if point:
         near = np.concatenate([near, near[:, ::-1]])
-    rows = []
-    first = near[:, 0][:, None] if point else incident[near[:, 0]]
-    for a in range(first.shape[1]):
-        for b in range(incident.shape[1]):
-            one, other = first[:, a], incident[near[:, 1], b]
-            ok = (one >= 0) & (other >= 0)
-            left = one[ok][:, None] if point else elements[one[ok]]
-            rows.append(np.concatenate([left, elements[other[ok]]], axis=1))
-    found = np.concatenate(rows)
-    width = 1 if point else 2
-    shared = (found[:, :width, None] == found[:, None, width:]).any(axis=(1, 2))
-    found = found[~shared]
-    if not point:  # an edge pair once: the edge of the lower first couple first
-        found = np.where((found[:, 0] > found[:, 2])[:, None], found[:, [2, 3, 0, 1]], found)
-    return np.unique(found, axis=0).astype(np.int64)
+        other = incident[near[:, 1]]
+        keys = np.unique((near[:, :1] * count + other)[other >= 0])
+        rows = np.concatenate([(keys // count)[:, None], elements[keys % count]], axis=1)
+        shared = (rows[:, :1] == rows[:, 1:]).any(axis=1)
+    else:
+        one, other = incident[near[:, 0]][:, :, None], incident[near[:, 1]][:, None, :]
+        valid = (one >= 0) & (other >= 0) & (one != other)
+        low, high = np.minimum(one, other), np.maximum(one, other)
+        keys = np.unique((low * count + high)[valid])
+        rows = np.concatenate([elements[keys // count], elements[keys % count]], axis=1)
+        shared = (rows[:, :2, None] == rows[:, None, 2:]).any(axis=(1, 2))
+    rows = rows[~shared]
+    return rows[np.lexsort(rows.T[::-1])].astype(np.int64)
 
 
 def _incidence(elements: np.ndarray, couples: int) -> np.ndarray:
