@@ -12,7 +12,11 @@ checks it within 20% on a few sizes):
 - the lattice, ``V`` vertices: the implicit solver's sparse LU grows as
   ``IMPLICIT_BYTES_578 (V / 578)^1.03`` (578 vertices: a 16 x 16 lattice; with its
   symmetric minimum-degree ordering the factor grows about as the lattice), the
-  other schemes' springs and buffers as ``OTHER_BYTES_PER_VERTEX V``;
+  other schemes' springs and buffers as ``OTHER_BYTES_PER_VERTEX V``; with self-contact, the
+  midsurface scheme's fold contact's pairs (:mod:`burnsim.shell.fold_contact`; counted for
+  the symplectic scheme too, which has none), as their build's peak,
+  ``FOLD_BYTES_PER_COUPLE`` for each of the ``V / 2`` couples (8.5-9.6 KB a couple by
+  tracemalloc on 17^2 and 49^2 couples);
 - fire particles: ``PARTICLE_BYTES`` for every slot of the pool (an upper
   bound: a pool is written, and so resident, only as it fills);
 - the metric history, every metric at each frame (:func:`frame_count`):
@@ -35,6 +39,7 @@ LATTICE_BYTES_PER_CELL = 310
 IMPLICIT_BYTES_578 = 10.3 * 2**20
 IMPLICIT_GROWTH = 1.03
 OTHER_BYTES_PER_VERTEX = 6_500
+FOLD_BYTES_PER_COUPLE = 9_600
 PARTICLE_BYTES = 80
 HISTORY_BYTES_PER_VALUE = 16
 METRICS_FLAT = 6
@@ -76,6 +81,8 @@ def estimated_peak_bytes(config: Experiment) -> float:
             total += IMPLICIT_BYTES_578 * (vertices / 578) ** IMPLICIT_GROWTH
         else:
             total += OTHER_BYTES_PER_VERTEX * vertices
+        if lattice.self_contact is not None:
+            total += FOLD_BYTES_PER_COUPLE * vertices / 2
     if config.particles is not None:
         total += PARTICLE_BYTES * config.particles.capacity
     return total + history_bytes(config)
