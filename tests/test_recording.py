@@ -182,8 +182,11 @@ def start_long_run(out: Path) -> subprocess.Popen:
     deadline = time.time() + 120
     while proc.poll() is None and time.time() < deadline:
         partial = list(out.parent.glob(f".{out.name}.*.partial.rrd"))
-        if partial and partial[0].stat().st_size > 50_000:
-            break
+        try:
+            if partial and partial[0].stat().st_size > 50_000:
+                break
+        except FileNotFoundError:  # the partial file moved on between the glob and stat
+            pass
         time.sleep(0.2)
     return proc
 
